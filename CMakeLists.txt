@@ -28,6 +28,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3f)
 find_library(FFTW3F_THREADS_LIB fftw3f_threads REQUIRED)
+# LibTorch 1.13 (libtorch-dev): LISTA and FCN training only.
+find_package(Torch REQUIRED)
+separate_arguments(TORCH_CXX_FLAGS_LIST UNIX_COMMAND "${TORCH_CXX_FLAGS}")
 
 # Warnings for our own targets only.
 add_library(phasebench_warnings INTERFACE)

@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "phasebench/core/image.h"
+#include "phasebench/metrics/image_metrics.h"
+
 namespace phasebench::cli {
 
 struct Globals {
@@ -46,6 +49,16 @@ void register_dataset(CLI::App& app);
 void register_sparse(CLI::App& app);  // sparse train, restore, depth
 void register_bench(CLI::App& app);   // bench, regress, instructions
 void register_render(CLI::App& app);
+void register_train(CLI::App& app);   // train lista
+
+// PSNR and SSIM in sRGB (values in [0, 1], range 1): how images are usually compared and, we
+// assume, how Table 2 was measured (reproduce sparse, reproduce lista).
+struct Scores {
+  double psnr = 0, ssim = 0, ssim_luma = 0;
+};
+Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metrics::Mask* mask = nullptr);
+nlohmann::json to_json(const Scores& s);
+void register_reproduce_lista(CLI::App& reproduce);
 
 // "A:B:STEP" or "0,4,8".
 std::vector<double> parse_psi_list(const std::string& s, const std::string& opt);

@@ -135,6 +135,7 @@ void register_reproduce(CLI::App& app) {
   o->callback([out, cams] { set_action([out, cams] { reproduce_optics(*out, *cams); }); });
   register_reproduce_imaging(*r);
   register_reproduce_sparse(*r);
+  register_reproduce_lista(*r);
 }
 
 }  // namespace phasebench::cli

@@ -25,19 +25,14 @@ namespace phasebench::cli {
 namespace fs = std::filesystem;
 using namespace simulate;
 
-namespace {
-struct Scores {
-  double psnr = 0, ssim = 0, ssim_luma = 0;
-};
-// PSNR and SSIM in sRGB (values in [0, 1], range 1), how images are usually compared and, we
-// assume, how Table 2 was measured.
-Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metrics::Mask* mask = nullptr) {
+Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metrics::Mask* mask) {
   const Image a = linear_to_srgb(ref_linear), b = linear_to_srgb(test_linear);
   const auto s = metrics::ssim_color(a, b, {}, mask);
   return {metrics::psnr(a, b, 1.0, mask), s.mean_rgb, s.luma};
 }
 nlohmann::json to_json(const Scores& s) { return {{"psnr_db", s.psnr}, {"ssim", s.ssim}, {"ssim_luma", s.ssim_luma}}; }
 
+namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

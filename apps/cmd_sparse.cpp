@@ -10,7 +10,10 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/methods/sparse/depth.h"
+#include "phasebench/methods/lista/fixed_point.h"
+#include "phasebench/methods/lista/restore.h"
 #include "phasebench/methods/sparse/edof.h"
+#include "phasebench/methods/sparse/patches.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/simulate/dataset.h"
 
@@ -58,6 +61,34 @@ void write_rgb(const fs::path& out, const Image& linear) {
     write_image(out, linear);
   else
     write_image(out, linear_to_srgb(linear));
+}
+
+void restore_with_lista(const std::string& method, const std::string& model, bool fixed_point,
+                        const simulate::CameraConfig& cfg, const Image& raw, int stride, const std::string& out) {
+  fs::path dir = model;
+  if (dir.empty()) {
+    if (method == "lista") throw UsageError("restore --method lista: give --model");
+    dir = lista::default_models_dir() / (method.substr(6) + "-blind");
+  }
+  const lista::Network net = lista::load_network(dir);
+  lista::RestoreOptions ro;
+  ro.stride = stride;
+  lista::RestoreStats st;
+  Image rgb;
+  nlohmann::json fp;
+  if (fixed_point) {
+    // Calibration: the image's own patches on a coarse grid (what a camera would see).
+    const Image padded = lista::pad_mosaic(raw, net.patch);
+    const auto cal = lista::raw_patches(padded, cfg.sensor.cfa, sparse::patch_grid(padded.width, padded.height, net.patch, 8), net.patch);
+    const lista::FixedPointNetwork q(net, cal.y);
+    rgb = lista::restore_lista(raw, net, cfg.sensor.cfa, ro, &st, [&](const Eigen::MatrixXf& y) { return q.forward(y); });
+    fp = q.describe();
+  } else {
+    rgb = lista::restore_lista(raw, net, cfg.sensor.cfa, ro, &st);
+  }
+  write_rgb(out, rgb);
+  print_json({{"out", out}, {"method", method}, {"model", dir.string()}, {"layers", net.layers()}, {"code_size", net.code_size()},
+              {"patches", st.patches}, {"seconds", st.seconds}, {"fixed_point", fp}});
 }
 }  // namespace
 
@@ -114,15 +145,20 @@ void register_sparse(CLI::App& app) {
   }
   {  // restore
     struct A {
-      std::string method = "omp", camera = "thesis-kowa", raw, out, dictionary, psis = "0,4,8", atom_blur = "context";
+      std::string method = "omp", camera = "thesis-kowa", raw, out, dictionary, psis = "0,4,8", atom_blur = "context", model;
+      bool fixed_point = false;
       std::optional<double> psi;
       int stride = 2, max_atoms = 8;
       std::optional<double> noise_dn;
     };
     auto a = std::make_shared<A>();
     auto* r = app.add_subcommand("restore", "All-in-focus RGB from a raw mosaic (extended depth of field)");
-    r->add_option("--method", a->method, "omp (blind, multi-focus dictionary) or omp-psi (told --psi)")
-        ->capture_default_str()->check(CLI::IsMember({"omp", "omp-psi"}));
+    r->add_option("--method", a->method,
+                  "omp (blind, multi-focus dictionary), omp-psi (told --psi), lista-t4 | lista-t8 (the shipped blind LISTA "
+                  "models) or lista (--model)")
+        ->capture_default_str()->check(CLI::IsMember({"omp", "omp-psi", "lista-t4", "lista-t8", "lista"}));
+    r->add_option("--model", a->model, "LISTA model folder (default for lista-tT: models/lista/tT-blind)");
+    r->add_flag("--fixed-point", a->fixed_point, "LISTA in the FPGA's 16-bit / 48-bit arithmetic (Sec. 4.5.2)");
     r->add_option("--camera", a->camera, "Camera preset or file (PSFs and CFA)")->capture_default_str();
     r->add_option("--raw", a->raw, "Raw mosaic (raw.png from simulate)")->required();
     r->add_option("--out", a->out, "Output image: .png (sRGB) or .exr (linear)")->required();
@@ -137,6 +173,11 @@ void register_sparse(CLI::App& app) {
     r->callback([a] {
       set_action([a] {
         const simulate::CameraConfig cfg = simulate::load_camera(a->camera);
+        if (a->method.rfind("lista", 0) == 0) {
+          restore_with_lista(a->method, a->model, a->fixed_point, cfg, read_raw(a->raw), a->stride, a->out);
+          return;
+        }
+        if (!a->model.empty() || a->fixed_point) throw UsageError("restore: --model and --fixed-point are for the lista methods");
         const simulate::Optics optics(cfg);
         const fs::path dict_dir = a->dictionary.empty() ? sparse::default_dictionary_dir() : fs::path(a->dictionary);
         const sparse::Dictionary sharp = sparse::load_dictionary(dict_dir);

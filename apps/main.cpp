@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   cli::register_sparse(app);
   cli::register_bench(app);
   cli::register_render(app);
+  cli::register_train(app);
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@ add_library(phasebench_bench harness/src/stats.cpp harness/src/method.cpp harnes
 add_library(phasebench::bench ALIAS phasebench_bench)
 target_include_directories(phasebench_bench PUBLIC harness/include)
 target_link_libraries(phasebench_bench PUBLIC phasebench::core phasebench::metrics phasebench::simulate phasebench::sparse
+  phasebench::lista
   phasebench::reports PRIVATE phasebench_warnings opencv_core)
 target_include_directories(phasebench_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(phasebench_bench PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
@@ -24,15 +25,20 @@ phasebench_bench(bench_sparse suites/bench_sparse.cpp)
 target_link_libraries(bench_sparse PRIVATE phasebench::sparse)
 target_compile_definitions(bench_sparse PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}"
   PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
+phasebench_bench(bench_lista suites/bench_lista.cpp)
+target_link_libraries(bench_lista PRIVATE phasebench::lista)
+target_compile_definitions(bench_lista PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 
 # Deterministic instruction counting (see benchmark/instr/instr_kernels.cpp for why it avoids OIIO).
 set(PB ${PHASEBENCH_SOURCE_DIR})
 add_executable(instr_kernels instr/instr_kernels.cpp
   ${PB}/core/src/image.cpp ${PB}/core/src/json_fields.cpp ${PB}/core/src/atomic_file.cpp ${PB}/core/src/parallel.cpp
   ${PB}/core/src/progress.cpp ${PB}/simulate/src/camera.cpp ${PB}/simulate/src/optics.cpp
-  ${PB}/metrics/src/image_metrics.cpp ${PB}/methods/sparse/src/omp.cpp)
+  ${PB}/metrics/src/image_metrics.cpp ${PB}/methods/sparse/src/omp.cpp ${PB}/methods/lista/src/network.cpp
+  ${PB}/core/src/npy.cpp ${PB}/core/src/sha256.cpp)
 target_include_directories(instr_kernels PRIVATE ${PB}/core/include ${PB}/simulate/include ${PB}/metrics/include
-  ${PB}/methods/sparse/include)
+  ${PB}/methods/sparse/include ${PB}/methods/lista/include)
 target_link_libraries(instr_kernels PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog OpenMP::OpenMP_CXX
   BLAS::BLAS)
-target_compile_definitions(instr_kernels PRIVATE PHASEBENCH_CONFIG_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}/configs")
+target_compile_definitions(instr_kernels PRIVATE PHASEBENCH_CONFIG_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}/configs"
+  PHASEBENCH_MODELS_DEFAULT="${PHASEBENCH_SOURCE_DIR}/models")

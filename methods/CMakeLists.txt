@@ -1,1 +1,2 @@
 add_subdirectory(sparse)
+add_subdirectory(lista)

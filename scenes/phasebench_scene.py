@@ -49,7 +49,15 @@ scene.cycles.use_denoising = False
 scene.cycles.seed = int(SPEC.get("render_seed", SPEC.get("seed", 1)))
 scene.cycles.samples = int(SPEC.get("samples", 32))
 scene.cycles.max_bounces = int(SPEC.get("max_bounces", 4))
-scene.cycles.use_adaptive_sampling = False
+scene.cycles.diffuse_bounces = int(SPEC.get("diffuse_bounces", 4))
+scene.cycles.glossy_bounces = int(SPEC.get("glossy_bounces", 4))
+# Adaptive sampling stops a pixel once its estimated noise falls below the threshold (0: off, every
+# pixel gets `samples`); flat and bright regions then cost a fraction of the full count.
+_adaptive = float(SPEC.get("adaptive_threshold", 0.0))
+scene.cycles.use_adaptive_sampling = _adaptive > 0
+if _adaptive > 0:
+    scene.cycles.adaptive_threshold = _adaptive
+    scene.cycles.adaptive_min_samples = int(SPEC.get("adaptive_min_samples", 32))
 # Without a denoiser, noise is the price of samples. These cut its worst part (fireflies from
 # indirect and glossy paths) at a small bias: clamp indirect contributions, blur glossy, no caustics.
 scene.cycles.sample_clamp_indirect = float(SPEC.get("clamp_indirect", 1.0))

@@ -14,6 +14,7 @@ packages=(
   blender  # 3.4, Cycles on CPU: procedural RGBD scenes (scenes/, render/)
   chromium  # headless: the report.html test
   valgrind  # callgrind instruction counts: the deterministic regression mode in .ci/run
+  libtorch-dev  # LibTorch 1.13 (CPU): LISTA and FCN training
 )
 
 missing=()

@@ -6,12 +6,14 @@
 //   omp   Batch-OMP, 64x192 dictionary, 4000 signals, sparsity 8
 //   psf   thesis-kowa PSFs of the three channels at 12 Psi values
 //   ssim  SSIM of two 256x256 RGB images
+//   lista LISTA forward pass, T = 4, code size 128, 4000 patches (random weights: every product is dense)
 //   --slow runs the workload twice (a deliberately slowed method, for the regress tests)
 #include <cstring>
 #include <iostream>
 #include <random>
 
 #include "phasebench/core/parallel.h"
+#include "phasebench/methods/lista/network.h"
 #include "phasebench/methods/sparse/omp.h"
 #include "phasebench/metrics/image_metrics.h"
 #include "phasebench/simulate/optics.h"
@@ -20,7 +22,7 @@ using namespace phasebench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: instr_kernels omp|psf|ssim [--slow]\n";
+    std::cerr << "usage: instr_kernels omp|psf|ssim|lista [--slow]\n";
     return 2;
   }
   set_thread_count(1);
@@ -49,6 +51,18 @@ int main(int argc, char** argv) {
       for (auto& v : a.data) v = u(g);
       for (std::size_t i = 0; i < b.data.size(); ++i) b.data[i] = 0.8f * a.data[i] + 0.2f * u(g);
       check += metrics::ssim(a, b);
+    } else if (w == "lista") {
+      auto random = [&](Eigen::Index r, Eigen::Index c, double scale) {
+        Eigen::MatrixXf m(r, c);
+        for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = float(scale * nd(g));
+        return m;
+      };
+      lista::Network net;
+      net.w = random(128, 64, 0.1);
+      for (int l = 0; l < 3; ++l) net.s.push_back(random(128, 128, 0.05));
+      for (int l = 0; l < 4; ++l) net.theta.push_back(Eigen::VectorXf::Constant(128, 0.01f));
+      net.decoder = random(192, 128, 0.1);
+      check += double(lista::lista_forward(net, random(64, 4000, 0.1)).sum());
     } else {
       std::cerr << "instr_kernels: unknown workload " << w << "\n";
       return 2;

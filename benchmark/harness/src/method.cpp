@@ -15,7 +15,10 @@
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/json_fields.h"
 #include "phasebench/core/shell.h"
+#include "phasebench/methods/lista/fixed_point.h"
+#include "phasebench/methods/lista/restore.h"
 #include "phasebench/methods/sparse/depth.h"
+#include "phasebench/methods/sparse/patches.h"
 #include "phasebench/methods/sparse/edof.h"
 #include "phasebench/simulate/sensor.h"
 
@@ -309,14 +312,62 @@ class External : public Method {
 };
 }  // namespace
 
+// LISTA (methods/lista): a trained network from models/lista (or a folder), float or the FPGA's
+// fixed point (calibrated on the image's own patches, untimed).
+class Lista : public Method {
+ public:
+  Lista(std::string id, const json& spec) : id_(std::move(id)) {
+    check_fields(spec, {"model", "stride", "fixed_point"});
+    model_ = spec.value("model", std::string("t4-blind"));
+    ro_.stride = spec.value("stride", 2);
+    fixed_ = spec.value("fixed_point", false);
+    if (ro_.stride < 2 || ro_.stride % 2) throw UsageError("methods[" + id_ + "].stride: LISTA needs an even stride");
+  }
+  std::string id() const override { return id_; }
+  Task task() const override { return Task::Restore; }
+  json describe() const override {
+    json j = Method::describe();
+    j["model"] = dir_.empty() ? model_ : dir_.string();
+    j["stride"] = ro_.stride;
+    j["fixed_point"] = fixed_;
+    if (net_) j["layers"] = net_->layers(), j["code_size"] = net_->code_size();
+    return j;
+  }
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics&) override {
+    dir_ = model_.find('/') == std::string::npos ? lista::default_models_dir() / model_ : fs::path(model_);
+    net_ = std::make_unique<lista::Network>(lista::load_network(dir_));
+    cfa_ = c.sensor.cfa;
+  }
+  void prepare_item(const MethodInput& in) override {
+    if (!fixed_) return;
+    const Image padded = lista::pad_mosaic(in.raw, net_->patch);
+    const auto cal = lista::raw_patches(padded, cfa_, sparse::patch_grid(padded.width, padded.height, net_->patch, 8), net_->patch);
+    fixed_net_ = std::make_unique<lista::FixedPointNetwork>(*net_, cal.y);
+  }
+  MethodOutput run(const MethodInput& in) override {
+    if (!fixed_) return {lista::restore_lista(in.raw, *net_, cfa_, ro_), {}};
+    const lista::FixedPointNetwork& q = *fixed_net_;
+    return {lista::restore_lista(in.raw, *net_, cfa_, ro_, nullptr, [&q](const Eigen::MatrixXf& y) { return q.forward(y); }), {}};
+  }
+
+ private:
+  std::string id_, model_;
+  fs::path dir_;
+  bool fixed_ = false;
+  lista::RestoreOptions ro_;
+  simulate::Cfa cfa_ = simulate::Cfa::RGGB;
+  std::unique_ptr<lista::Network> net_;
+  std::unique_ptr<lista::FixedPointNetwork> fixed_net_;
+};
+
 std::vector<std::string> builtin_method_names() {
-  return {"demosaic", "omp", "omp-psi", "wiener-psi", "sparse-depth", "constant-psi", "external"};
+  return {"demosaic", "omp", "omp-psi", "lista", "wiener-psi", "sparse-depth", "constant-psi", "external"};
 }
 
 std::unique_ptr<Method> make_method(const json& spec) {
   if (!spec.is_object() || !spec.contains("method") || !spec["method"].is_string())
-    throw UsageError("methods[]: each entry needs \"method\" (one of demosaic, omp, omp-psi, wiener-psi, sparse-depth, "
-                     "constant-psi, external)");
+    throw UsageError("methods[]: each entry needs \"method\" (one of demosaic, omp, omp-psi, lista, wiener-psi, "
+                     "sparse-depth, constant-psi, external)");
   const std::string m = spec["method"];
   const std::string id = spec.value("id", m == "external" ? std::string() : m);
   if (m == "demosaic") {
@@ -329,6 +380,7 @@ std::unique_ptr<Method> make_method(const json& spec) {
   }
   if (m == "omp") return std::make_unique<Omp>(id, false, spec);
   if (m == "omp-psi") return std::make_unique<Omp>(id, true, spec);
+  if (m == "lista") return std::make_unique<Lista>(id, spec);
   if (m == "sparse-depth") return std::make_unique<SparseDepthMethod>(id, spec);
   if (m == "constant-psi") return std::make_unique<ConstantPsi>(id, spec);
   if (m == "external") return std::make_unique<External>(id, spec);

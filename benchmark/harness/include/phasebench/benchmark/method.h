@@ -43,8 +43,8 @@ class Method {
   virtual MethodOutput run(const MethodInput& in) = 0;
 };
 
-// {"method": "omp", "id": "...", options...}. Known: demosaic, omp, omp-psi, wiener-psi, sparse-depth,
-// constant-psi, external. Unknown names and options are errors naming the field.
+// {"method": "omp", "id": "...", options...}. Known: demosaic, omp, omp-psi, lista, wiener-psi,
+// sparse-depth, constant-psi, external. Unknown names and options are errors naming the field.
 std::unique_ptr<Method> make_method(const nlohmann::json& spec);
 std::vector<std::string> builtin_method_names();
 

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Trains the four shipped LISTA models (models/lista/*) from configs/lista/*.json: uniform Psi = 8
+# (Table 2 conditions) and blind Psi in [0, 8], T = 4 and T = 8, and T = 4 with the FPGA's 4:2:2 YCbCr output. Builds the natural-image training
+# sets first (../shared/data/natural only: every Kodak image stays held out). Resumable: rerun after
+# a kill and each model continues from its last finished epoch (out/train/*.checkpoint.pt).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PB=${PB:-build/release/apps/phasebench}
+for name in ${*:-t4-psi8 t8-psi8 t4-blind t8-blind t4-psi8-ycbcr}; do
+  echo "== LISTA $name"
+  "$PB" --seed 1 train lista --spec "configs/lista/$name.json" --out "models/lista/$name" --work out/train
+done

@@ -1,0 +1,335 @@
+// LISTA: the unrolled network against plain ISTA, the training graph against inference, the
+// fixed-point emulation against int64 arithmetic and against float, restoration on hard and
+// odd-sized images, training that lowers the validation loss, model files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "phasebench/core/error.h"
+#include "phasebench/core/image_io.h"
+#include "phasebench/core/parallel.h"
+#include "phasebench/core/rng.h"
+#include "phasebench/methods/lista/fixed_point.h"
+#include "phasebench/methods/lista/restore.h"
+#include "phasebench/methods/lista/train.h"
+#include "phasebench/methods/sparse/patches.h"
+#include "phasebench/metrics/image_metrics.h"
+#include "phasebench/simulate/capture.h"
+#include "phasebench/simulate/sensor.h"
+
+namespace phasebench::lista {
+namespace {
+namespace fs = std::filesystem;
+using simulate::Cfa;
+
+const fs::path kShared = PHASEBENCH_SHARED_DATA;
+const fs::path kModels = fs::path(PHASEBENCH_SOURCE_DIR) / "models";
+
+const simulate::Optics& kowa() {
+  static const simulate::Optics o(simulate::load_camera("thesis-kowa"));
+  return o;
+}
+
+// A small multi-focus dictionary (zero-context blur: no training images needed), 48 atoms per Psi.
+const sparse::MultiFocusDictionary& small_dictionary(std::vector<double> psis) {
+  static std::map<std::vector<double>, std::unique_ptr<sparse::MultiFocusDictionary>> cache;
+  auto& slot = cache[psis];
+  if (!slot) {
+    sparse::Dictionary d = sparse::load_dictionary(kModels / "sparse" / "natural-192");
+    d.atoms.conservativeResize(Eigen::NoChange, 48);
+    sparse::MultiFocusOptions mo;
+    mo.psis = psis;
+    slot = std::make_unique<sparse::MultiFocusDictionary>(d, kowa(), mo);
+  }
+  return *slot;
+}
+
+// A capture of a Kodak crop at one Psi (thesis-kowa, AWGN 3 DN).
+simulate::Capture capture(const std::string& file, int x0, int y0, int w, int h, double psi, std::uint64_t seed) {
+  static simulate::PsfCache psfs(kowa());
+  const Image aif = crop(read_linear_rgb(kShared / "kodak" / file), x0, y0, w, h);
+  return simulate::simulate_capture(aif, simulate::constant_psi_map(kowa().config(), w, h, psi), psfs, {}, seed);
+}
+
+Eigen::MatrixXf some_patches(const Image& raw, int stride) {
+  const Image padded = pad_mosaic(raw, 8);
+  return raw_patches(padded, Cfa::RGGB, sparse::patch_grid(padded.width, padded.height, 8, stride), 8).y;
+}
+
+// --- the unrolled network is T iterations of ISTA ---
+TEST(Lista, UntrainedNetworkIsExactlyTIterationsOfIsta) {
+  const auto& mf = small_dictionary({0, 4, 8});
+  const IstaDictionary d = ista_dictionary(mf, -1, 0.005);
+  EXPECT_EQ(d.q.cols(), mf.joint(0).omp->atoms());
+  // L is the largest eigenvalue of Q^T Q: the power method agrees.
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(d.q.cols());
+  for (int i = 0; i < 500; ++i) v = (d.q.transpose() * (d.q * v)).normalized();
+  EXPECT_NEAR((d.q * v).squaredNorm(), d.lipschitz, 1e-6 * d.lipschitz);
+  const auto cap = capture("kodim05.png", 100, 100, 96, 64, 4, 1);
+  const Eigen::MatrixXf y = some_patches(cap.raw, 4);
+  for (int t : {1, 2, 4, 8}) {
+    const Network net = network_from_ista(d, t, Output::Rgb);
+    const Eigen::MatrixXd ref = ista_codes(d, y.cast<double>(), t);
+    const double scale = std::max(1e-12, ref.cwiseAbs().maxCoeff());
+    EXPECT_LE((lista_codes(net, y).cast<double>() - ref).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, scale)) << "T " << t;
+    // The training graph (LibTorch) computes the same network.
+    EXPECT_LE((torch_codes(net, y).cast<double>() - ref).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, scale)) << "T " << t;
+    EXPECT_LE((torch_forward(net, y) - lista_forward(net, y)).cwiseAbs().maxCoeff(), 1e-5) << "T " << t;
+    // Non-trivial: ISTA with more iterations uses more atoms.
+    if (t == 8) {
+      EXPECT_GT((ref.array().abs() > 0).count(), y.cols());
+    }
+  }
+}
+
+TEST(Lista, SoftThresholdMatchesItsDefinition) {
+  for (float t : {0.0f, 0.1f, 2.0f})
+    for (float x : {-3.0f, -2.0f, -0.05f, 0.0f, 0.05f, 1.9f, 2.5f}) {
+      const float ref = x > t ? x - t : (x < -t ? x + t : 0.0f);
+      EXPECT_FLOAT_EQ(soft(x, t), ref) << x << " " << t;
+    }
+}
+
+TEST(Lista, YCbCr422RoundTripAndLuma) {
+  const Eigen::MatrixXd a = rgb_to_ycbcr422(8), b = ycbcr422_to_rgb(8);
+  // A patch whose chroma is constant over each horizontal pixel pair survives the round trip.
+  Rng rng(2);
+  Eigen::VectorXd rgb(192);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; x += 2) {
+      const double grey = rng.uniform(), cr = 0.2 * rng.uniform(), cb = 0.2 * rng.uniform();
+      for (int dx = 0; dx < 2; ++dx) {
+        const double l = grey + 0.1 * rng.uniform() * dx;  // luma may differ inside a pair
+        rgb(0 * 64 + y * 8 + x + dx) = l + cr;
+        rgb(1 * 64 + y * 8 + x + dx) = l;
+        rgb(2 * 64 + y * 8 + x + dx) = l + cb;
+      }
+    }
+  // R - Y and B - Y constant over each pair: the chroma is too (the chroma rows sum to zero).
+  EXPECT_LE((b * (a * rgb) - rgb).cwiseAbs().maxCoeff(), 1e-5);
+  Eigen::VectorXd grey(192);
+  for (int i = 0; i < 64; ++i) grey(i) = grey(64 + i) = grey(128 + i) = 0.01 * i;
+  EXPECT_LE((a * grey).segment(64, 64).cwiseAbs().maxCoeff(), 1e-5);  // no chroma in grey
+  // Luma is the BT.601 weighting, chroma the mean of the pair.
+  const Eigen::VectorXd ycc = a * rgb;
+  EXPECT_NEAR(ycc(0), 0.299 * rgb(0) + 0.587 * rgb(64) + 0.114 * rgb(128), 1e-12);
+  EXPECT_NEAR(ycc(64), 0.5 * (-0.168736 * (rgb(0) + rgb(1)) - 0.331264 * (rgb(64) + rgb(65)) + 0.5 * (rgb(128) + rgb(129))), 1e-12);
+}
+
+// --- fixed point ---
+TEST(FixedPoint, DoubleGemmEmulationEqualsInt64ArithmeticBitForBit) {
+  const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 4, Output::Rgb);
+  const auto cap = capture("kodim07.png", 200, 150, 64, 48, 8, 3);
+  const Eigen::MatrixXf y = some_patches(cap.raw, 2);
+  const FixedPointNetwork q(net, y);
+  const Eigen::MatrixXf a = q.forward(y), b = q.forward_reference(y);
+  ASSERT_EQ(a.rows(), b.rows());
+  EXPECT_EQ((a - b).cwiseAbs().maxCoeff(), 0.0f);
+  // And it approximates float closely (16-bit data: relative error ~1e-3 of the range).
+  const Eigen::MatrixXf f = lista_forward(net, y);
+  EXPECT_LE((a - f).cwiseAbs().maxCoeff(), 2e-3 * f.cwiseAbs().maxCoeff());
+  EXPECT_EQ(q.describe()["data_bits"], 16);
+  // Out-of-range inputs saturate instead of wrapping.
+  const Eigen::MatrixXf big = y * 50.0f;
+  EXPECT_TRUE(q.forward(big).allFinite());
+  EXPECT_GT(q.saturations(), 0);
+  EXPECT_THROW(FixedPointNetwork(net, y, {16, 20}), UsageError);  // accumulator narrower than a product
+}
+
+TEST(FixedPoint, RestoreStaysWithinATenthOfADecibelOfFloat) {
+  const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 8, Output::Rgb);
+  const auto cap = capture("kodim03.png", 100, 100, 160, 128, 8, 4);
+  const FixedPointNetwork q(net, some_patches(cap.raw, 8));
+  const Image f = restore_lista(cap.raw, net, Cfa::RGGB, {});
+  const Image x = restore_lista(cap.raw, net, Cfa::RGGB, {}, nullptr, [&](const Eigen::MatrixXf& y) { return q.forward(y); });
+  const Image ref = linear_to_srgb(cap.aif);
+  const double pf = metrics::psnr(ref, linear_to_srgb(f), 1), px = metrics::psnr(ref, linear_to_srgb(x), 1);
+  EXPECT_LE(std::abs(pf - px), 0.1) << pf << " vs " << px;
+}
+
+// --- restore ---
+TEST(ListaRestore, PadMosaicKeepsEveryPixelsCfaColour) {
+  Image raw(5, 3, 1);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) raw.at(x, y) = float(10 * y + x);
+  const Image p = pad_mosaic(raw, 8);
+  EXPECT_EQ(p.width, 8);
+  EXPECT_EQ(p.height, 8);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      const float v = p.at(x, y);
+      const int sx = int(v) % 10, sy = int(v) / 10;
+      EXPECT_EQ(sx % 2, x % 2) << x << "," << y;  // same CFA site parity, so the same colour
+      EXPECT_EQ(sy % 2, y % 2) << x << "," << y;
+      if (x < 5 && y < 3) {
+        EXPECT_EQ(v, raw.at(x, y));
+      }
+    }
+  EXPECT_THROW(pad_mosaic(Image(1, 9, 1), 8), UsageError);
+}
+
+TEST(ListaRestore, HardAndOddSizedImagesGiveFiniteImagesOfTheirSize) {
+  const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 4, Output::YCbCr422);
+  for (auto [w, h] : {std::pair{8, 8}, {9, 13}, {3, 2}, {31, 17}}) {
+    Image raw(w, h, 1, 0.5f);
+    const Image out = restore_lista(raw, net, Cfa::RGGB, {});
+    ASSERT_EQ(out.width, w);
+    ASSERT_EQ(out.height, h);
+    for (float v : out.data) ASSERT_TRUE(std::isfinite(v));
+    // A flat raw is a flat grey scene: the DC carries it, the network adds nothing.
+    for (float v : out.data) EXPECT_NEAR(v, 0.5f, 1e-6f);
+  }
+  Image sat(40, 24, 1, 1.0f), zero(40, 24, 1, 0.0f);
+  for (const Image* r : {&sat, &zero})
+    for (float v : restore_lista(*r, net, Cfa::RGGB, {}).data) ASSERT_TRUE(v >= 0 && v <= 1);
+  Image nan(16, 16, 1, 0.5f);
+  nan.at(3, 3) = std::nanf("");
+  EXPECT_THROW(restore_lista(nan, net, Cfa::RGGB, {}), UsageError);
+  RestoreOptions odd;
+  odd.stride = 3;
+  EXPECT_THROW(restore_lista(sat, net, Cfa::RGGB, odd), UsageError);
+}
+
+TEST(ListaRestore, SameBytesAtOneAndTwoThreads) {
+  const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 4, Output::Rgb);
+  const auto cap = capture("kodim09.png", 0, 0, 200, 150, 8, 5);
+  RestoreOptions ro;
+  ro.chunk = 500;  // many chunks per thread
+  set_thread_count(1);
+  const Image a = restore_lista(cap.raw, net, Cfa::RGGB, ro);
+  set_thread_count(2);
+  const Image b = restore_lista(cap.raw, net, Cfa::RGGB, ro);
+  set_thread_count(0);
+  EXPECT_EQ(a.data, b.data);
+}
+
+// --- training ---
+TEST(ListaTraining, LowersTheValidationLossAndIsDeterministic) {
+  const Network init = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 3, Output::Rgb);
+  PairOptions po;
+  po.stride = 2;
+  po.max_per_item = 3000;
+  // Train on the top of two images, validate on their bottoms (held-out pixels, similar content).
+  TrainingPairs train, val;
+  for (const char* f : {"kodim01.png", "kodim08.png"}) {
+    const auto top = capture(f, 0, 0, 512, 200, 8, 6), bottom = capture(f, 0, 300, 512, 200, 8, 7);
+    append_pairs(train, pairs_from_capture(top.raw, top.aif, Cfa::RGGB, po));
+    append_pairs(val, pairs_from_capture(bottom.raw, bottom.aif, Cfa::RGGB, po));
+  }
+  ASSERT_EQ(train.size(), 6000u);
+  TrainOptions to;
+  to.epochs = 3;
+  to.batch = 64;
+  to.learning_rate = 1e-3;
+  to.progress = false;
+  TrainReport r1, r2;
+  const Network a = train_network(init, train, val, to, &r1);
+  ASSERT_EQ(r1.val_loss.size(), 4u);
+  EXPECT_NEAR(r1.val_loss.front(), mean_loss(init, val), 1e-9);
+  EXPECT_LT(r1.val_loss.back(), 0.8 * r1.val_loss.front()) << r1.val_loss.front() << " -> " << r1.val_loss.back();
+  for (const auto& t : a.theta) EXPECT_GE(t.minCoeff(), 0.0f);
+  const Network b = train_network(init, train, val, to, &r2);
+  EXPECT_EQ(r1.val_loss, r2.val_loss);
+  EXPECT_EQ((a.s[0] - b.s[0]).cwiseAbs().maxCoeff(), 0.0f);
+}
+
+TEST(ListaTraining, ResumesFromItsCheckpoint) {
+  const fs::path dir = fs::temp_directory_path() / "phasebench_lista_ckpt";
+  fs::remove_all(dir);
+  const Network init = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 2, Output::Rgb);
+  PairOptions po;
+  po.max_per_item = 1500;
+  const auto tr = capture("kodim04.png", 0, 0, 200, 200, 8, 8);
+  const TrainingPairs train = pairs_from_capture(tr.raw, tr.aif, Cfa::RGGB, po);
+  TrainOptions to;
+  to.epochs = 2;
+  to.batch = 64;
+  to.progress = false;
+  to.checkpoint = dir / "c.pt";
+  to.checkpoint_key = "k";
+  TrainReport full, first, rest;
+  TrainOptions plain = to;
+  plain.checkpoint.clear();
+  const Network whole = train_network(init, train, {}, plain, &full);
+  TrainOptions one = to;
+  one.epochs = 1;
+  train_network(init, train, {}, one, &first);  // "killed" after epoch 1
+  const Network resumed = train_network(init, train, {}, to, &rest);
+  EXPECT_EQ(rest.resumed_from_epoch, 1);
+  EXPECT_EQ(rest.train_loss.size(), 2u);
+  EXPECT_NEAR(rest.val_loss.back(), full.val_loss.back(), 1e-9 + 1e-6 * full.val_loss.back());
+  EXPECT_LE((resumed.w - whole.w).cwiseAbs().maxCoeff(), 1e-6f);
+  fs::remove_all(dir);
+}
+
+TEST(ListaModel, SaveLoadRoundTripAndTamperingIsCaught) {
+  const fs::path dir = fs::temp_directory_path() / "phasebench_lista_model";
+  fs::remove_all(dir);
+  Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 3, Output::YCbCr422);
+  net.provenance["cfa"] = "RGGB";
+  save_network(net, dir);
+  const Network back = load_network(dir);
+  EXPECT_EQ(back.layers(), 3);
+  EXPECT_EQ(back.output, Output::YCbCr422);
+  EXPECT_EQ((back.s[1] - net.s[1]).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_EQ((back.decoder - net.decoder).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_THROW(restore_lista(Image(16, 16, 1, 0.5f), back, Cfa::BGGR, {}), UsageError);  // trained for RGGB
+  {
+    std::ofstream f(dir / "theta.npy", std::ios::binary | std::ios::app);
+    f << "x";
+  }
+  try {
+    load_network(dir);
+    FAIL() << "tampered model loaded";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("theta.npy"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_network(dir / "missing"), UsageError);
+  fs::remove_all(dir);
+}
+
+TEST(ListaModel, SpecValidationNamesTheField) {
+  auto msg = [](const nlohmann::json& j) {
+    try {
+      parse_lista_train_spec(j);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const nlohmann::json ok = {{"name", "x"}, {"datasets", {{{"dir", "d"}}}}};
+  EXPECT_EQ(parse_lista_train_spec(ok).layers, 4);
+  nlohmann::json j = ok;
+  j["layers"] = 0;
+  EXPECT_NE(msg(j).find("layers"), std::string::npos);
+  j = ok;
+  j["pairs"] = {{"stride", 3}};
+  EXPECT_NE(msg(j).find("pairs.stride"), std::string::npos);
+  j = ok;
+  j["train"] = {{"optimiser", "adam"}};
+  EXPECT_NE(msg(j).find("optimiser"), std::string::npos);
+  j = ok;
+  j.erase("datasets");
+  EXPECT_NE(msg(j).find("datasets"), std::string::npos);
+}
+
+// --- the shipped models (when present) restore a held-out Kodak image better than the raw ---
+TEST(ListaModel, ShippedModelsBeatTheDemosaicedRawOnAHeldOutImage) {
+  const fs::path dir = default_models_dir();
+  const auto cap = capture("kodim14.png", 200, 150, 256, 192, 8, 9);
+  const Image ref = linear_to_srgb(cap.aif);
+  const double raw = metrics::psnr(ref, linear_to_srgb(cap.preview), 1);
+  int tested = 0;
+  for (const char* name : {"t4-psi8", "t8-psi8", "t4-blind", "t8-blind"}) {
+    if (!fs::exists(dir / name / "network.json")) continue;
+    const Network net = load_network(dir / name);
+    const double p = metrics::psnr(ref, linear_to_srgb(restore_lista(cap.raw, net, Cfa::RGGB, {})), 1);
+    EXPECT_GT(p, raw + 1.0) << name;
+    ++tested;
+  }
+  EXPECT_EQ(tested, 4) << "the shipped LISTA models are missing from " << dir;
+}
+
+}  // namespace
+}  // namespace phasebench::lista
