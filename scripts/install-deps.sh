@@ -15,6 +15,7 @@ packages=(
   chromium  # headless: the report.html test
   valgrind  # callgrind instruction counts: the deterministic regression mode in .ci/run
   libtorch-dev  # LibTorch 1.13 (CPU): LISTA and FCN training
+  snakemake  # workflow/Snakefile: render -> simulate per scene, locally or on Slurm
 )
 
 missing=()

@@ -170,16 +170,26 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
     progress.tick();
   }
   progress.finish();
-  // Manifest of every finished scene in the folder (all shards that have landed here).
+  // Manifest of every finished scene in the folder (all shards that have landed here). Other shards
+  // may be rendering into it right now (a Snakemake or Slurm run): only items whose meta.json exists
+  // (written last) are listed, and files that vanish mid-scan are skipped. The last shard to finish,
+  // or a final `--resume` run over all scenes, writes the complete manifest.
   json files = json::array();
   std::vector<fs::path> all;
-  for (const auto& e : fs::recursive_directory_iterator(out / "items"))
-    if (e.is_regular_file()) all.push_back(e.path());
+  std::error_code ec;
+  for (const auto& item : fs::directory_iterator(out / "items", ec)) {
+    if (!fs::exists(item.path() / "meta.json")) continue;
+    for (const auto& e : fs::directory_iterator(item.path(), ec))
+      if (e.is_regular_file(ec) && e.path().extension() != ".tmp" && e.path().filename().string().find(".tmp") == std::string::npos)
+        all.push_back(e.path());
+  }
   std::sort(all.begin(), all.end());
   json scenes = json::array();
   for (const auto& f : all) {
     const std::string rel = fs::relative(f, out).generic_string();
-    files.push_back({{"path", rel}, {"bytes", fs::file_size(f)}, {"sha256", sha256_file(f)}});
+    const auto bytes = fs::file_size(f, ec);
+    if (ec) continue;  // removed since the scan
+    files.push_back({{"path", rel}, {"bytes", bytes}, {"sha256", sha256_file(f)}});
     if (f.filename() == "meta.json") scenes.push_back(f.parent_path().filename().string());
   }
   write_text_atomic(out / "manifest.json", json{{"schema", "phasebench.dataset/1"}, {"kind", "render"}, {"preset", preset},
