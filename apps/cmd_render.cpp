@@ -16,7 +16,7 @@ void register_render(CLI::App& app) {
   };
   auto a = std::make_shared<A>();
   auto* r = app.add_subcommand("render", "Render procedural indoor/outdoor RGBD scenes with Blender (Cycles, CPU)");
-  r->add_option("--preset", a->preset, "quick (256x128, 32 samples) or tauagent (1024x512, 64 samples)")
+  r->add_option("--preset", a->preset, "quick (256x128, 32 samples) or tauagent (1024x512, 128 samples)")
       ->capture_default_str()->check(CLI::IsMember({"quick", "tauagent"}));
   r->add_option("--count", a->count, "Scenes in the set")->capture_default_str()->check(CLI::Range(1, 100000));
   r->add_option("--out", a->out, "Output folder (items/<scene>/, manifest.json)")->required();

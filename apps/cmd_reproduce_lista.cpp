@@ -220,7 +220,7 @@ void reproduce_lista(const fs::path& out, const std::string& camera, const fs::p
 void register_reproduce_lista(CLI::App& reproduce) {
   struct A {
     std::string out = "reports/lista", camera = "thesis-kowa", models;
-    std::vector<std::string> names{"t4-psi8", "t8-psi8", "t4-blind", "t8-blind"};
+    std::vector<std::string> names{"t4-psi8", "t8-psi8", "t4-blind", "t8-blind", "t4-psi8-ycbcr"};
     int limit = 0;
     bool no_omp = false;
   };

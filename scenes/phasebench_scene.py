@@ -378,6 +378,7 @@ t2 = time.time()
 render("depth_render", 1, 0.01, True)
 T_DEPTH = time.time() - t2
 info.update({"blender_version": bpy.app.version_string, "seconds": {"build": T_BUILD, "render_rgb": T_RGB,
-             "render_depth": T_DEPTH}, "samples": scene.cycles.samples, "background_depth": 1e10})
+             "render_depth": T_DEPTH}, "samples": int(SPEC.get("samples", 32)), "depth_samples": 1,
+             "adaptive_threshold": float(SPEC.get("adaptive_threshold", 0.0)), "background_depth": 1e10})
 with open(os.path.join(OUT, "scene_info.json"), "w") as f:
     json.dump(info, f, indent=1)

@@ -26,7 +26,8 @@ using nlohmann::json;
 
 RenderPreset render_preset(const std::string& name) {
   if (name == "quick") return {"quick", 256, 128, 32, 10};
-  if (name == "tauagent") return {"tauagent", 1024, 512, 64, 16};
+  // 128 samples: render noise 2.6 DN (8-bit linear) against the sensor's 3 DN (README, render section).
+  if (name == "tauagent") return {"tauagent", 1024, 512, 128, 16};
   throw UsageError("--preset: expected quick or tauagent, got \"" + name + "\"");
 }
 
