@@ -2,6 +2,7 @@
 // Shared pieces of the phasebench command line: global options, JSON config files for CLI11, and
 // the registration function each command file provides.
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -59,6 +60,18 @@ struct Scores {
 Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metrics::Mask* mask = nullptr);
 nlohmann::json to_json(const Scores& s);
 void register_reproduce_lista(CLI::App& reproduce);
+
+// The Fig. 36-style 2.5D scene of `reproduce sparse` and `reproduce lista`: five vertical strips at
+// Psi 0, 2, 4, 6, 8 from five Kodak images, 768 x 512.
+struct PlanesScene {
+  std::vector<double> psis;
+  std::vector<std::string> sources;
+  Image aif, psi;
+  // Strip k's interior (16 px from its borders, where the neighbours' blur reaches little): 1 inside.
+  Image interior(std::size_t k) const;
+};
+PlanesScene fig36_planes_scene();
+double seconds_since(std::chrono::steady_clock::time_point t0);
 
 // "A:B:STEP" or "0,4,8".
 std::vector<double> parse_psi_list(const std::string& s, const std::string& opt);

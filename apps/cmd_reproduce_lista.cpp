@@ -20,7 +20,6 @@
 #include "phasebench/methods/lista/fixed_point.h"
 #include "phasebench/methods/lista/restore.h"
 #include "phasebench/methods/sparse/edof.h"
-#include "phasebench/methods/sparse/patches.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/simulate/capture.h"
 #include "phasebench/simulate/dataset.h"
@@ -45,16 +44,6 @@ struct Model {
   std::string name;
   lista::Network net;
 };
-
-// The calibration patches of the fixed-point mode: a coarse grid of the image itself.
-Eigen::MatrixXf calibration_patches(const Image& raw, const lista::Network& net, Cfa cfa) {
-  const Image padded = lista::pad_mosaic(raw, net.patch);
-  return lista::raw_patches(padded, cfa, sparse::patch_grid(padded.width, padded.height, net.patch, 8), net.patch).y;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 void reproduce_lista(const fs::path& out, const std::string& camera, const fs::path& models_dir,
                      const std::vector<std::string>& names, int limit, bool with_omp) {
@@ -119,7 +108,7 @@ void reproduce_lista(const fs::path& out, const std::string& camera, const fs::p
       const Image f = lista::restore_lista(cap.raw, m.net, cfg.sensor.cfa, ro, &st);
       put(f, st.seconds);
       if (first_lista.data.empty()) first_lista = f;
-      const lista::FixedPointNetwork q(m.net, calibration_patches(cap.raw, m.net, cfg.sensor.cfa));
+      const lista::FixedPointNetwork q(m.net, lista::calibration_patches(cap.raw, m.net.patch, cfg.sensor.cfa));
       const auto t0 = std::chrono::steady_clock::now();
       const Image fx = lista::restore_lista(cap.raw, m.net, cfg.sensor.cfa, ro, nullptr,
                                             [&](const Eigen::MatrixXf& y) { return q.forward(y); });
@@ -172,32 +161,18 @@ void reproduce_lista(const fs::path& out, const std::string& camera, const fs::p
 
   // --- Fig. 36 planes, restored blindly: per-plane PSNR, LISTA (blind models) against OMP ---
   {
-    const std::vector<double> plane_psi{0, 2, 4, 6, 8};
-    const char* src[] = {"kodim01.png", "kodim08.png", "kodim13.png", "kodim14.png", "kodim15.png"};
-    const int W = 768, H = 512, sw = W / int(plane_psi.size());
-    Image aif(W, H, 3), psi(W, H, {"Psi"});
-    for (std::size_t k = 0; k < plane_psi.size(); ++k) {
-      const Image tex = read_linear_rgb(shared_data_dir() / "kodak" / src[k]);
-      const int x1 = k + 1 == plane_psi.size() ? W : int(k + 1) * sw;
-      for (int y = 0; y < H; ++y)
-        for (int x = int(k) * sw; x < x1; ++x) {
-          for (int c = 0; c < 3; ++c) aif.at(x, y, c) = tex.at(x, y, c);
-          psi.at(x, y) = float(plane_psi[k]);
-        }
-    }
-    const Capture cap = simulate_capture(aif, psi_map_from_psi(cfg, psi), psfs, CaptureOptions{}, derive_seed(globals().seed, 1000));
+    const PlanesScene scene = fig36_planes_scene();
+    const Image& aif = scene.aif;
+    const Capture cap = simulate_capture(aif, psi_map_from_psi(cfg, scene.psi), psfs, CaptureOptions{}, derive_seed(globals().seed, 1000));
     std::vector<std::pair<std::string, Image>> outs{{"raw_demosaiced", cap.preview}};
     if (with_omp) outs.push_back({"omp_blind", sparse::restore_edof(cap.raw, *blind, eo)});
     for (const auto& m : models)
       if (m.name.find("blind") != std::string::npos)
         outs.push_back({m.name, lista::restore_lista(cap.raw, m.net, cfg.sensor.cfa, ro)});
     nlohmann::json planes = nlohmann::json::array();
-    for (std::size_t k = 0; k < plane_psi.size(); ++k) {
-      Image mask(W, H, 1, 0.0f);
-      const int x0 = int(k) * sw + 16, x1 = (k + 1 == plane_psi.size() ? W : int(k + 1) * sw) - 16;
-      for (int y = 16; y < H - 16; ++y)
-        for (int x = x0; x < x1; ++x) mask.at(x, y) = 1.0f;
-      nlohmann::json p = {{"psi", plane_psi[k]}, {"source", src[k]}};
+    for (std::size_t k = 0; k < scene.psis.size(); ++k) {
+      const Image mask = scene.interior(k);
+      nlohmann::json p = {{"psi", scene.psis[k]}, {"source", scene.sources[k]}};
       for (const auto& [id, img] : outs) p[id] = to_json(score_srgb(aif, img, &mask));
       planes.push_back(p);
     }

@@ -32,10 +32,36 @@ Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metri
 }
 nlohmann::json to_json(const Scores& s) { return {{"psnr_db", s.psnr}, {"ssim", s.ssim}, {"ssim_luma", s.ssim_luma}}; }
 
-namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+PlanesScene fig36_planes_scene() {
+  PlanesScene p{{0, 2, 4, 6, 8}, {"kodim01.png", "kodim08.png", "kodim13.png", "kodim14.png", "kodim15.png"}, Image(768, 512, 3),
+                Image(768, 512, {"Psi"})};
+  const int W = p.aif.width, H = p.aif.height, sw = W / int(p.psis.size());
+  for (std::size_t k = 0; k < p.psis.size(); ++k) {
+    const Image tex = read_linear_rgb(shared_data_dir() / "kodak" / p.sources[k]);
+    const int x1 = k + 1 == p.psis.size() ? W : int(k + 1) * sw;
+    for (int y = 0; y < H; ++y)
+      for (int x = int(k) * sw; x < x1; ++x) {
+        for (int c = 0; c < 3; ++c) p.aif.at(x, y, c) = tex.at(x, y, c);
+        p.psi.at(x, y) = float(p.psis[k]);
+      }
+  }
+  return p;
+}
+
+Image PlanesScene::interior(std::size_t k) const {
+  const int W = aif.width, H = aif.height, sw = W / int(psis.size());
+  Image mask(W, H, 1, 0.0f);
+  const int x0 = int(k) * sw + 16, x1 = (k + 1 == psis.size() ? W : int(k + 1) * sw) - 16;
+  for (int y = 16; y < H - 16; ++y)
+    for (int x = x0; x < x1; ++x) mask.at(x, y) = 1.0f;
+  return mask;
+}
+
+namespace {
 
 void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::path& dict_dir, int stride,
                       const std::vector<double>& blind_psis, int limit,
@@ -125,19 +151,9 @@ void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::
 
   // --- Fig. 36: planes at Psi = 0, 2, 4, 6, 8, restored blindly; sparse depth ---
   {
-    const std::vector<double> plane_psi{0, 2, 4, 6, 8};
-    const char* src[] = {"kodim01.png", "kodim08.png", "kodim13.png", "kodim14.png", "kodim15.png"};
-    const int W = 768, H = 512, sw = W / int(plane_psi.size());
-    Image aif(W, H, 3), psi(W, H, {"Psi"});
-    for (std::size_t k = 0; k < plane_psi.size(); ++k) {
-      const Image tex = read_linear_rgb(shared_data_dir() / "kodak" / src[k]);
-      const int x1 = k + 1 == plane_psi.size() ? W : int(k + 1) * sw;
-      for (int y = 0; y < H; ++y)
-        for (int x = int(k) * sw; x < x1; ++x) {
-          for (int c = 0; c < 3; ++c) aif.at(x, y, c) = tex.at(x, y, c);
-          psi.at(x, y) = float(plane_psi[k]);
-        }
-    }
+    const PlanesScene scene = fig36_planes_scene();
+    const Image& aif = scene.aif;
+    const Image& psi = scene.psi;
     const PsiMap m = psi_map_from_psi(cfg, psi);
     CaptureOptions co;
     const Capture cap = simulate_capture(aif, m, psfs, co, derive_seed(globals().seed, 1000));
@@ -155,14 +171,10 @@ void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::
     const sparse::SparseDepth dep = sparse::estimate_sparse_depth(cap.raw, depth_dict, so);
     const double depth_seconds = seconds_since(t0);
     nlohmann::json planes = nlohmann::json::array();
-    for (std::size_t k = 0; k < plane_psi.size(); ++k) {
-      // Each plane's interior (16 px from its borders, where the neighbours' blur does not reach much).
-      Image mask(W, H, 1, 0.0f);
-      const int x0 = int(k) * sw + 16, x1 = (k + 1 == plane_psi.size() ? W : int(k + 1) * sw) - 16;
-      for (int y = 16; y < H - 16; ++y)
-        for (int x = x0; x < x1; ++x) mask.at(x, y) = 1.0f;
+    for (std::size_t k = 0; k < scene.psis.size(); ++k) {
+      const Image mask = scene.interior(k);
       const auto pe = metrics::psi_errors(dep.psi, psi, &mask);
-      planes.push_back({{"psi", plane_psi[k]}, {"source", src[k]}, {"raw_demosaiced", to_json(score_srgb(aif, cap.preview, &mask))},
+      planes.push_back({{"psi", scene.psis[k]}, {"source", scene.sources[k]}, {"raw_demosaiced", to_json(score_srgb(aif, cap.preview, &mask))},
                         {"omp_blind", to_json(score_srgb(aif, rb, &mask))}, {"depth_mad_psi", pe.mad}});
     }
     const auto all_err = metrics::psi_errors(dep.psi, psi);

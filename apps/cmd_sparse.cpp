@@ -13,7 +13,6 @@
 #include "phasebench/methods/lista/fixed_point.h"
 #include "phasebench/methods/lista/restore.h"
 #include "phasebench/methods/sparse/edof.h"
-#include "phasebench/methods/sparse/patches.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/simulate/dataset.h"
 
@@ -77,10 +76,7 @@ void restore_with_lista(const std::string& method, const std::string& model, boo
   Image rgb;
   nlohmann::json fp;
   if (fixed_point) {
-    // Calibration: the image's own patches on a coarse grid (what a camera would see).
-    const Image padded = lista::pad_mosaic(raw, net.patch);
-    const auto cal = lista::raw_patches(padded, cfg.sensor.cfa, sparse::patch_grid(padded.width, padded.height, net.patch, 8), net.patch);
-    const lista::FixedPointNetwork q(net, cal.y);
+    const lista::FixedPointNetwork q(net, lista::calibration_patches(raw, net.patch, cfg.sensor.cfa));
     rgb = lista::restore_lista(raw, net, cfg.sensor.cfa, ro, &st, [&](const Eigen::MatrixXf& y) { return q.forward(y); });
     fp = q.describe();
   } else {

@@ -2,6 +2,8 @@
 // LISTA trained from a dataset-builder set through `train lista`, then used by `restore`.
 #include <gtest/gtest.h>
 
+#include "run_command.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -14,19 +16,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args) {
-  std::string cmd = std::string(PHASEBENCH_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  int st = pclose(p);
-  return {WEXITSTATUS(st), out};
-}
+const auto& run = phasebench::testing::run_phasebench;
 }  // namespace
 
 TEST(CliSlow, TrainListaFromADatasetThenRestoreBeatsTheRaw) {

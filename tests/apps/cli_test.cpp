@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "run_command.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -10,19 +12,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args) {
-  std::string cmd = std::string(PHASEBENCH_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  int st = pclose(p);
-  return {WEXITSTATUS(st), out};
-}
+const auto& run = phasebench::testing::run_phasebench;
 fs::path tmp() {
   auto d = fs::temp_directory_path() / ("pb_cli_" + std::to_string(::getpid()));
   fs::create_directories(d);

@@ -3,6 +3,8 @@
 // dry run (nothing is submitted).
 #include <gtest/gtest.h>
 
+#include "run_command.h"
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -14,17 +16,7 @@
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result sh(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  return {WEXITSTATUS(pclose(p)), out};
-}
+const auto& sh = phasebench::testing::run_shell;
 }  // namespace
 
 TEST(Workflow, LocalSnakemakeRendersAndSimulatesEveryScene) {

@@ -140,7 +140,7 @@ TEST(FixedPoint, DoubleGemmEmulationEqualsInt64ArithmeticBitForBit) {
 TEST(FixedPoint, RestoreStaysWithinATenthOfADecibelOfFloat) {
   const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 8, Output::Rgb);
   const auto cap = capture("kodim03.png", 100, 100, 160, 128, 8, 4);
-  const FixedPointNetwork q(net, some_patches(cap.raw, 8));
+  const FixedPointNetwork q(net, calibration_patches(cap.raw, 8, Cfa::RGGB));
   const Image f = restore_lista(cap.raw, net, Cfa::RGGB, {});
   const Image x = restore_lista(cap.raw, net, Cfa::RGGB, {}, nullptr, [&](const Eigen::MatrixXf& y) { return q.forward(y); });
   const Image ref = linear_to_srgb(cap.aif);

@@ -18,7 +18,6 @@
 #include "phasebench/methods/lista/fixed_point.h"
 #include "phasebench/methods/lista/restore.h"
 #include "phasebench/methods/sparse/depth.h"
-#include "phasebench/methods/sparse/patches.h"
 #include "phasebench/methods/sparse/edof.h"
 #include "phasebench/simulate/sensor.h"
 
@@ -340,9 +339,7 @@ class Lista : public Method {
   }
   void prepare_item(const MethodInput& in) override {
     if (!fixed_) return;
-    const Image padded = lista::pad_mosaic(in.raw, net_->patch);
-    const auto cal = lista::raw_patches(padded, cfa_, sparse::patch_grid(padded.width, padded.height, net_->patch, 8), net_->patch);
-    fixed_net_ = std::make_unique<lista::FixedPointNetwork>(*net_, cal.y);
+    fixed_net_ = std::make_unique<lista::FixedPointNetwork>(*net_, lista::calibration_patches(in.raw, net_->patch, cfa_));
   }
   MethodOutput run(const MethodInput& in) override {
     if (!fixed_) return {lista::restore_lista(in.raw, *net_, cfa_, ro_), {}};

@@ -55,6 +55,11 @@ RawPatches raw_patches(const Image& raw, simulate::Cfa cfa, const std::vector<st
   return r;
 }
 
+Eigen::MatrixXf calibration_patches(const Image& raw, int patch, simulate::Cfa cfa) {
+  const Image padded = pad_mosaic(raw, patch);
+  return raw_patches(padded, cfa, sparse::patch_grid(padded.width, padded.height, patch, 8), patch).y;
+}
+
 namespace {
 // Adds float patches (channel-major columns) into the sums, in order.
 void accumulate(Image& sum, Image& weight, const Eigen::MatrixXf& x, const sparse::Origins& origins, int p) {

@@ -210,8 +210,7 @@ Network train_network(const Network& init, const TrainingPairs& train, const Tra
   if (opt.batch < 1 || opt.epochs < 1 || !(opt.learning_rate > 0)) throw UsageError("LISTA training: bad batch, epochs or learning rate");
   const auto t0 = std::chrono::steady_clock::now();
   // One LibTorch thread: the result then depends on the seed alone, not on the machine's core count
-  // (GEMM reduction order), and on our 2-core VM a second thread bought nothing (measured: 101 vs
-  // 93 GFLOPS for a 4096x128x128 matmul).
+  // (GEMM reduction order). LibTorch chose one thread on our 2-core VM by default anyway.
   torch::set_num_threads(1);
   torch::manual_seed(opt.seed);
   auto model = std::make_shared<ListaModule>(init);

@@ -47,4 +47,8 @@ RawPatches raw_patches(const Image& raw, simulate::Cfa cfa, const std::vector<st
 // Pads a mosaic to even sides of at least `min_side` with the CFA-preserving mirror (see above).
 Image pad_mosaic(const Image& raw, int min_side);
 
+// Calibration patches for the fixed-point scales: the image's own raw patches on an 8-px grid (what
+// a camera would calibrate on), per-colour DC removed.
+Eigen::MatrixXf calibration_patches(const Image& raw, int patch, simulate::Cfa cfa);
+
 }  // namespace phasebench::lista
