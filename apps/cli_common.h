@@ -50,7 +50,11 @@ void register_dataset(CLI::App& app);
 void register_sparse(CLI::App& app);  // sparse train, restore, depth
 void register_bench(CLI::App& app);   // bench, regress, instructions
 void register_render(CLI::App& app);
-void register_train(CLI::App& app);   // train lista
+void register_train(CLI::App& app);   // train lista, train fcn
+void register_fcn(CLI::App& app);     // fcn evaluate, refocus, pointcloud (after register_train)
+// depth --method fcn|fcn-discrete: Psi, depth, colour and confidence maps beside `out` (cmd_fcn.cpp).
+void depth_with_fcn(const std::string& method, const std::string& model, const std::string& camera, const Image& raw,
+                    const std::filesystem::path& out);
 
 // PSNR and SSIM in sRGB (values in [0, 1], range 1): how images are usually compared and, we
 // assume, how Table 2 was measured (reproduce sparse, reproduce lista).

@@ -12,7 +12,7 @@ namespace phasebench::cli {
 namespace fs = std::filesystem;
 
 void register_train(CLI::App& app) {
-  auto* train = app.add_subcommand("train", "Train a learned method (lista)");
+  auto* train = app.add_subcommand("train", "Train a learned method (lista, fcn)");
   train->require_subcommand(1);
   struct A {
     std::string spec, out, work = "out/train";

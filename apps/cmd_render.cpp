@@ -16,8 +16,8 @@ void register_render(CLI::App& app) {
   };
   auto a = std::make_shared<A>();
   auto* r = app.add_subcommand("render", "Render procedural indoor/outdoor RGBD scenes with Blender (Cycles, CPU)");
-  r->add_option("--preset", a->preset, "quick (256x128, 32 samples) or tauagent (1024x512, 128 samples)")
-      ->capture_default_str()->check(CLI::IsMember({"quick", "tauagent"}));
+  r->add_option("--preset", a->preset, "quick (256x128, 32 samples), tauagent (1024x512, 128 samples) or fcn (512x256, 32 samples)")
+      ->capture_default_str()->check(CLI::IsMember({"quick", "tauagent", "fcn"}));
   r->add_option("--count", a->count, "Scenes in the set")->capture_default_str()->check(CLI::Range(1, 100000));
   r->add_option("--out", a->out, "Output folder (items/<scene>/, manifest.json)")->required();
   r->add_option("--shard", a->shard, "I/N: render the scenes with index % N == I")->capture_default_str();

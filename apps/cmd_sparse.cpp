@@ -203,15 +203,18 @@ void register_sparse(CLI::App& app) {
   }
   {  // depth
     struct A {
-      std::string method = "sparse", camera = "thesis-kowa", raw, out, dictionary, psis = "-4:10:1", atom_blur = "context";
+      std::string method = "sparse", camera = "thesis-kowa", raw, out, dictionary, psis = "-4:10:1", atom_blur = "context", model;
       int stride = 4, max_atoms = 32;
       double smooth = 8, min_texture = 10;
       std::optional<double> noise_dn;
     };
     auto a = std::make_shared<A>();
     auto* d = app.add_subcommand("depth", "Psi and depth maps from a raw mosaic");
-    d->add_option("--method", a->method, "sparse (dictionary scoring, Sec. 4.6)")->capture_default_str()->check(
-        CLI::IsMember({"sparse"}));
+    d->add_option("--method", a->method,
+                  "sparse (dictionary scoring, Sec. 4.6), fcn (continuous Psi, Sec. 5.4.3) or fcn-discrete (15 classes, Sec. 5.4.2)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"sparse", "fcn", "fcn-discrete"}));
+    d->add_option("--model", a->model, "FCN model folder (default: models/fcn/default)");
     d->add_option("--camera", a->camera, "Camera preset or file")->capture_default_str();
     d->add_option("--raw", a->raw, "Raw mosaic (raw.png from simulate)")->required();
     d->add_option("--out", a->out, "Psi map (.exr, channel Psi); NAME_colour.png, NAME_confidence.exr, NAME_depth.exr beside it")
@@ -226,10 +229,15 @@ void register_sparse(CLI::App& app) {
     d->add_option("--min-texture", a->min_texture, "Patches with less AC energy than this x the error target do not vote")
         ->capture_default_str();
     d->add_option("--noise-dn", a->noise_dn, "AWGN sigma of the raw in 8-bit DN (default: the camera's)");
-    d->callback([a] {
-      set_action([a] {
+    d->callback([a, d] {
+      const bool camera_given = d->get_option("--camera")->count() > 0;
+      set_action([a, camera_given] {
         const fs::path out(a->out);
         if (out.extension() != ".exr") throw UsageError("--out: the Psi map is written as .exr");
+        if (a->method != "sparse") {
+          depth_with_fcn(a->method, a->model, camera_given ? a->camera : std::string(), read_raw(a->raw), out);
+          return;
+        }
         const simulate::CameraConfig cfg = simulate::load_camera(a->camera);
         const simulate::Optics optics(cfg);
         const fs::path dict_dir = a->dictionary.empty() ? sparse::default_dictionary_dir() : fs::path(a->dictionary);

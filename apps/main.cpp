@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   cli::register_bench(app);
   cli::register_render(app);
   cli::register_train(app);
+  cli::register_fcn(app);
 
   try {
     app.parse(argc, argv);

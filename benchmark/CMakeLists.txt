@@ -3,8 +3,9 @@ add_library(phasebench_bench harness/src/stats.cpp harness/src/method.cpp harnes
 add_library(phasebench::bench ALIAS phasebench_bench)
 target_include_directories(phasebench_bench PUBLIC harness/include)
 target_link_libraries(phasebench_bench PUBLIC phasebench::core phasebench::metrics phasebench::simulate phasebench::sparse
-  phasebench::lista
+  phasebench::lista phasebench::fcn
   phasebench::reports PRIVATE phasebench_warnings opencv_core)
+target_compile_options(phasebench_bench PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)
 target_include_directories(phasebench_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(phasebench_bench PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 
@@ -28,6 +29,9 @@ target_compile_definitions(bench_sparse PRIVATE PHASEBENCH_SHARED_DATA="${PHASEB
 phasebench_bench(bench_lista suites/bench_lista.cpp)
 target_link_libraries(bench_lista PRIVATE phasebench::lista)
 target_compile_definitions(bench_lista PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
+phasebench_bench(bench_fcn suites/bench_fcn.cpp)
+target_link_libraries(bench_fcn PRIVATE phasebench::fcn)
+target_compile_options(bench_fcn PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)
 
 # Deterministic instruction counting (see benchmark/instr/instr_kernels.cpp for why it avoids OIIO).
 set(PB ${PHASEBENCH_SOURCE_DIR})

@@ -1,2 +1,3 @@
 add_subdirectory(sparse)
 add_subdirectory(lista)
+add_subdirectory(fcn)

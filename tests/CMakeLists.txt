@@ -19,7 +19,7 @@ phasebench_test(core_test SOURCES core/image_io_test.cpp core/json_fields_test.c
 phasebench_test(metrics_test SOURCES metrics/image_metrics_test.cpp metrics/depth_metrics_test.cpp
   LIBS phasebench::metrics)
 phasebench_test(optics_test SOURCES simulate/camera_test.cpp simulate/optics_test.cpp simulate/psfde_test.cpp
-  simulate/imaging_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp
+  simulate/imaging_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp simulate/applications_test.cpp
   LIBS phasebench::simulate)
 phasebench_test(cli_test SOURCES apps/cli_test.cpp LIBS phasebench::core)
 add_dependencies(cli_test phasebench)
@@ -34,3 +34,5 @@ phasebench_test(bench_test SOURCES benchmark/harness_test.cpp LIBS phasebench::b
 add_dependencies(bench_test phasebench instr_kernels)
 target_compile_definitions(bench_test PRIVATE PHASEBENCH_INSTR_KERNELS="$<TARGET_FILE:instr_kernels>")
 phasebench_test(render_test SOURCES render/render_test.cpp LIBS phasebench::render)
+phasebench_test(fcn_test SOURCES methods/fcn_test.cpp LIBS phasebench::fcn phasebench::simulate)
+target_compile_options(fcn_test PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)

@@ -28,7 +28,10 @@ RenderPreset render_preset(const std::string& name) {
   if (name == "quick") return {"quick", 256, 128, 32, 10};
   // 128 samples: render noise 2.6 DN (8-bit linear) against the sensor's 3 DN (README, render section).
   if (name == "tauagent") return {"tauagent", 1024, 512, 128, 16};
-  throw UsageError("--preset: expected quick or tauagent, got \"" + name + "\"");
+  // The FCN's training scenes (methods/fcn): many mid-sized frames rather than a few sharp ones;
+  // render noise is imaged with the scene (it blurs like texture), so 32 samples suffice.
+  if (name == "fcn") return {"fcn", 512, 256, 32, 14};
+  throw UsageError("--preset: expected quick, tauagent or fcn, got \"" + name + "\"");
 }
 
 namespace {

@@ -106,8 +106,11 @@ DatasetSpec parse_dataset_spec(const json& j) {
     s.min_patch_std = f.number("min_patch_std", 0, 1, 0.01);
     s.psis = f.numbers("psi", -100, 100, std::vector<double>{-4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
     if (s.psis.empty() || s.psis.size() > 255) config_fail("psi", "needs 1 to 255 class values");
+    s.context_px = f.integer("context_px", 0, 512, 0);
+    if (s.context_px % 2) config_fail("context_px", "must be even (the context starts on a CFA block too)");
     r.update({{"patch_px", s.patch_px}, {"patches_per_image", s.patches_per_image}, {"rotations", s.rotations},
               {"min_patch_std", s.min_patch_std}, {"psi", s.psis}});
+    if (s.context_px) r["context_px"] = s.context_px;  // absent when 0: older sets keep their bytes
   } else if (s.kind == "uniform") {
     s.psis = f.numbers("psi", -100, 100, std::vector<double>{8});
     if (s.psis.empty()) config_fail("psi", "needs at least one value");
@@ -433,22 +436,23 @@ struct PatchUnit {
 
 void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs, const PatchUnit& u, int unit_index,
                       const fs::path& dir) {
-  const int P = s.patch_px;
+  const int P = s.patch_px, C = s.context_px, PC = P + 2 * C;
   const Image src = read_linear_rgb(u.file);
   std::vector<std::uint16_t> raw16;
   std::vector<std::uint8_t> raw8, labels;
-  std::vector<float> psi_v, clean;
+  std::vector<float> psi_v, clean, context;
   std::vector<std::int32_t> clean_index;
   const bool wide = s.camera.sensor.bit_depth > 8;
   const double levels = std::ldexp(1.0, s.camera.sensor.bit_depth) - 1;
-  if (src.width >= P && src.height >= P) {
-    // Positions on even coordinates (the CFA phase of the frame), textured enough.
+  if (src.width >= PC && src.height >= PC) {
+    // Positions on even coordinates (the CFA phase of the frame), textured enough, C pixels clear of
+    // the border when a clean context is stored.
     Rng rng(derive_seed(s.seed, 1000003ull + std::uint64_t(unit_index)));
     const Image y = luma(src);
     std::vector<std::pair<int, int>> pos;
     for (int attempt = 0; attempt < 50 * s.patches_per_image && int(pos.size()) < s.patches_per_image; ++attempt) {
-      const int x0 = 2 * int(rng.below(std::uint64_t((src.width - P) / 2 + 1)));
-      const int y0 = 2 * int(rng.below(std::uint64_t((src.height - P) / 2 + 1)));
+      const int x0 = C + 2 * int(rng.below(std::uint64_t((src.width - PC) / 2 + 1)));
+      const int y0 = C + 2 * int(rng.below(std::uint64_t((src.height - PC) / 2 + 1)));
       double m = 0, m2 = 0;
       for (int yy = 0; yy < P; ++yy)
         for (int xx = 0; xx < P; ++xx) {
@@ -462,11 +466,16 @@ void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs
     const bool symmetric = optics.radially_symmetric();
     ImagingOptions io;
     io.model = s.model;
-    for (std::size_t j = 0; j < pos.size(); ++j)
+    for (std::size_t j = 0; j < pos.size(); ++j) {
       for (int q = 0; q < 4; q += 4 / s.rotations) {
         const Image c = rotate90(crop(src, pos[j].first, pos[j].second, P, P), q);
         clean.insert(clean.end(), c.data.begin(), c.data.end());
       }
+      if (C) {
+        const Image c = crop(src, pos[j].first - C, pos[j].second - C, PC, PC);
+        context.insert(context.end(), c.data.begin(), c.data.end());
+      }
+    }
     for (std::size_t i = 0; i < s.psis.size(); ++i) {
       const PsiMap map = constant_psi_map(s.camera, src.width, src.height, s.psis[i]);
       const Image coded = form_coded_image(src, map, psfs, io);
@@ -496,7 +505,7 @@ void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs
       }
     }
   } else {
-    spdlog::warn("{}: smaller than a {}x{} patch, skipped", u.source, P, P);
+    spdlog::warn("{}: smaller than a {}x{} patch with its context, skipped", u.source, PC, PC);
   }
   const std::int64_t n = std::int64_t(labels.size()), m = std::int64_t(clean.size() / (3 * std::size_t(P) * P));
   fs::create_directories(dir);
@@ -505,13 +514,16 @@ void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs
   write_npy(dir / "psi.npy", make_npy(NpyType::F32, {n}, psi_v));
   write_npy(dir / "clean_index.npy", make_npy(NpyType::I32, {n}, clean_index));
   write_npy(dir / "clean.npy", make_npy(NpyType::F32, {m, 3, P, P}, clean));
+  if (C) write_npy(dir / "context.npy", make_npy(NpyType::F32, {std::int64_t(context.size() / (3 * std::size_t(PC) * PC)), 3, PC, PC}, context));
   write_text_atomic(dir / "meta.json", json({{"source", u.source}, {"split", u.split}, {"patches", n}, {"clean", m}}).dump(1) + "\n");
 }
 
 void merge_patches(const DatasetSpec& s, const std::vector<PatchUnit>& units, const fs::path& out) {
-  const int P = s.patch_px;
+  const int P = s.patch_px, PC = P + 2 * s.context_px;
   for (const std::string split : {"train", "test"}) {
-    NpyArray raw, labels, psi, cidx, clean;
+    NpyArray raw, labels, psi, cidx, clean, context;
+    context.type = NpyType::F32;
+    std::int64_t nc = 0;
     raw.type = s.camera.sensor.bit_depth > 8 ? NpyType::U16 : NpyType::U8;
     labels.type = NpyType::U8;
     psi.type = NpyType::F32;
@@ -538,6 +550,7 @@ void merge_patches(const DatasetSpec& s, const std::vector<PatchUnit>& units, co
         source_index.push_back(std::int32_t(k));
       }
       const NpyArray c = append(clean, "clean.npy");
+      if (s.context_px) nc += append(context, "context.npy").shape[0];
       n += std::int64_t(l.count());
       m += c.shape[0];
     }
@@ -551,6 +564,10 @@ void merge_patches(const DatasetSpec& s, const std::vector<PatchUnit>& units, co
     write_npy(out / "patches" / (split + "_clean_index.npy"), cidx);
     write_npy(out / "patches" / (split + "_clean.npy"), clean);
     write_npy(out / "patches" / (split + "_source.npy"), make_npy(NpyType::I32, {n}, source_index));
+    if (s.context_px) {
+      context.shape = {nc, 3, PC, PC};
+      write_npy(out / "patches" / (split + "_context.npy"), context);
+    }
   }
 }
 

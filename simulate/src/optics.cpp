@@ -16,17 +16,42 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 using cd = std::complex<double>;
 
-double catmull_rom(const std::vector<double>& f, double t) {
-  // f sampled at integer t >= 0, even about t = 0 (f[-k] = f[k]).
+// Catmull-Rom interpolation of f sampled at integer t >= 0, even about t = 0 (f[-k] = f[k]),
+// clamped at the end, written as four taps so that psf_operator() can build the same map as a matrix.
+void catmull_rom_taps(std::size_t n, double t, std::size_t idx[4], double w[4]) {
   long i = long(std::floor(t));
-  double u = t - double(i);
-  auto at = [&](long k) {
-    k = std::labs(k);
-    if (k >= long(f.size())) k = long(f.size()) - 1;
-    return f[std::size_t(k)];
-  };
-  double p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
-  return p1 + 0.5 * u * (p2 - p0 + u * (2 * p0 - 5 * p1 + 4 * p2 - p3 + u * (3 * (p1 - p2) + p3 - p0)));
+  const double u = t - double(i);
+  for (int k = 0; k < 4; ++k) {
+    long j = std::labs(i - 1 + k);
+    if (j >= long(n)) j = long(n) - 1;
+    idx[k] = std::size_t(j);
+  }
+  w[0] = 0.5 * (-u + 2 * u * u - u * u * u);
+  w[1] = 1 - 2.5 * u * u + 1.5 * u * u * u;
+  w[2] = 0.5 * (u + 4 * u * u - 3 * u * u * u);
+  w[3] = 0.5 * (-u * u + u * u * u);
+}
+
+double catmull_rom(const std::vector<double>& f, double t) {
+  std::size_t idx[4];
+  double w[4];
+  catmull_rom_taps(f.size(), t, idx, w);
+  return w[0] * f[idx[0]] + w[1] * f[idx[1]] + w[2] * f[idx[2]] + w[3] * f[idx[3]];
+}
+
+// Radial sampling of the intensity before pixel integration: step and count for a kernel half-size.
+double radial_step_px(double fc) { return std::min(1.0 / 32, 0.04 / fc); }
+
+// K[i, j] = 2 pi rho_j w_j J0(2 pi rho_j r_i / s) at r_i = i dr: field(r_i) = sum_j K[i, j] P(rho_j).
+Eigen::MatrixXd hankel_matrix(const std::vector<double>& rho, const std::vector<double>& weight, double s, double dr,
+                              int nr) {
+  const int nj = int(rho.size());
+  Eigen::MatrixXd K(nr, nj);
+  for (int j = 0; j < nj; ++j) {
+    const double c = 2 * kPi * rho[j] * weight[j], k = 2 * kPi * rho[j] / s;
+    for (int i = 0; i < nr; ++i) K(i, j) = c * ::j0(k * i * dr);
+  }
+  return K;
 }
 
 // Hankel kernel table for one wavelength and kernel half-size: field(r_i) = sum_j K[i,j] P(rho_j).
@@ -238,16 +263,11 @@ void Optics::pixel_kernel_symmetric(double lambda_nm, double psi, int half, std:
   }
   if (!tab) {
     auto t = std::make_shared<HankelTable>();
-    t->dr = std::min(1.0 / 32, 0.04 / fc);
+    t->dr = radial_step_px(fc);
     const int nr = int(std::ceil(r_max / t->dr)) + 4;
     t->rho = nodes.rho;
     t->weight = nodes.weight;
-    const int nj = int(nodes.rho.size());
-    t->K.resize(nr, nj);
-    for (int j = 0; j < nj; ++j) {
-      const double c = 2 * kPi * nodes.rho[j] * nodes.weight[j], k = 2 * kPi * nodes.rho[j] / s;
-      for (int i = 0; i < nr; ++i) t->K(i, j) = c * ::j0(k * i * t->dr);
-    }
+    t->K = hankel_matrix(nodes.rho, nodes.weight, s, t->dr, nr);
     std::lock_guard lk(cache().mu);
     tab = cache().tables.emplace(key, t).first->second;
   }
@@ -330,6 +350,68 @@ void Optics::radial_field(double lambda_nm, double psi, const std::vector<double
     a[i] = acc;
     if (da) (*da)[i] = dacc;
   }
+}
+
+RadialQuadrature panel_quadrature(int panels, int nodes) {
+  if (panels < 1 || nodes < 1) throw Error("panel_quadrature: panels and nodes must be positive");
+  std::vector<double> x, w;
+  gauss_legendre(nodes, x, w);
+  RadialQuadrature q;
+  for (int p = 0; p < panels; ++p)
+    for (int i = 0; i < nodes; ++i) {
+      q.rho.push_back((p + 0.5 * (x[i] + 1)) / panels);
+      q.weight.push_back(0.5 * w[i] / panels);
+    }
+  return q;
+}
+
+PsfOperator Optics::psf_operator(int channel, int size, const RadialQuadrature* given) const {
+  if (!symmetric_) throw Error("psf_operator: the pupil is not radially symmetric");
+  if (channel < 0 || channel >= channel_count()) throw Error("psf_operator: channel index out of range");
+  if (size < 1 || size % 2 == 0) throw Error("psf_operator: kernel size must be odd and positive");
+  const int half = size / 2;
+  PsfOperator op;
+  op.size = size;
+  // Octant pixels (m, k), 0 <= k <= m <= half, in the order pixel_kernel_symmetric visits them.
+  std::vector<std::pair<int, int>> oct;
+  for (int m = 0; m <= half; ++m)
+    for (int k = 0; k <= m; ++k) oct.push_back({m, k});
+  op.octant_of_pixel.assign(std::size_t(size) * size, 0);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const int ax = std::abs(x - half), ay = std::abs(y - half);
+      const int m = std::max(ax, ay), k = std::min(ax, ay);
+      op.octant_of_pixel[std::size_t(y) * size + x] = m * (m + 1) / 2 + k;
+    }
+  const double r_max = std::sqrt(2.0) * (half + 0.5) + 1.0;
+  const double psi_abs = std::max(std::fabs(cfg_.psi_min), std::fabs(cfg_.psi_max));
+  for (const auto& sample : spectra_[channel]) {
+    const double lam = sample.wavelength_nm, s = length_scale_px(lam);
+    PsfOperator::Sample o;
+    o.wavelength_nm = lam;
+    o.weight = sample.weight;
+    o.psi_scale = psi_scale(lam);
+    o.mask_scale = mask_phase_scale(lam);
+    o.norm = 1.0 / (kPi * s * s);
+    const RadialNodes nodes = given ? *given : radial_nodes(lam, r_max, psi_abs);
+    o.rho = nodes.rho;
+    for (double r : nodes.rho) o.zernike_ref.push_back(zernike_phase_ref(r, 0));
+    const double dr = radial_step_px(2.0 / s);
+    const int nr = int(std::ceil(r_max / dr)) + 4;
+    o.hankel = hankel_matrix(nodes.rho, nodes.weight, s, dr, nr);
+    o.pixel = Eigen::MatrixXd::Zero(Eigen::Index(oct.size()), nr);
+    for (std::size_t p = 0; p < oct.size(); ++p)
+      for (int a = 0; a < q_; ++a)
+        for (int b = 0; b < q_; ++b) {
+          const double x = oct[p].first + gl_x_[a], y = oct[p].second + gl_x_[b];
+          std::size_t idx[4];
+          double w[4];
+          catmull_rom_taps(std::size_t(nr), std::sqrt(x * x + y * y) / dr, idx, w);
+          for (int t = 0; t < 4; ++t) o.pixel(Eigen::Index(p), Eigen::Index(idx[t])) += gl_w_[a] * gl_w_[b] * w[t];
+        }
+    op.samples.push_back(std::move(o));
+  }
+  return op;
 }
 
 std::vector<double> Optics::radial_intensity(double lambda_nm, double psi, const std::vector<double>& r_px) const {

@@ -261,7 +261,7 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
   RunSummary summary;
   std::vector<Entry> entries;
   std::ofstream rows(out / "results.jsonl.tmp");
-  json datasets_info = json::array();
+  json datasets_info = json::array(), skipped = json::array();
   for (const SuiteDataset& sd : suite.datasets) {
     const auto items = dataset_items(sd);
     const json first_meta = json::parse(read_text_file(items.front().dir / "meta.json"));
@@ -281,6 +281,11 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
     std::map<std::string, std::vector<Image>> samples;  // method -> first items' outputs
     for (const json& mspec : suite.methods) {
       std::unique_ptr<Method> method = make_method(mspec);
+      if (const std::string why = method->unsuitable(cam); !why.empty()) {
+        skipped.push_back({{"dataset", ds}, {"method", method->id()}, {"reason", why}});
+        spdlog::info("{} on {}: skipped, {}", method->id(), ds, why);
+        continue;
+      }
       Entry e;
       e.dataset = ds;
       e.method = method->id();
@@ -418,7 +423,7 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
   // --- leaderboard: ranks by error and by speed, Pareto front, per dataset and task ---
   json lb = {{"schema", kLeaderboardSchema}, {"suite", suite.source}, {"provenance", prov}, {"datasets", datasets_info},
              {"timing", {{"warmup", suite.warmup}, {"repetitions", suite.repetitions}, {"statistic", "median over repetitions"}}},
-             {"entries", json::array()}};
+             {"entries", json::array()}, {"skipped", skipped}};
   auto primary = [](const Entry& e) { return e.task == Task::Restore ? std::string("psnr_db") : std::string("mad_psi"); };
   std::vector<double> error_of(entries.size(), NAN), time_of(entries.size(), NAN);  // lower is better for both
   for (std::size_t i = 0; i < entries.size(); ++i) {
@@ -551,6 +556,12 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
         figures.push_back(stem + "_error_vs_psi.svg");
       }
     }
+  }
+  if (!skipped.empty()) {
+    md << "Not scored (the method cannot read that camera's images):\n\n";
+    for (const auto& k : skipped)
+      md << "- " << k["method"].get<std::string>() << " on " << k["dataset"].get<std::string>() << ": " << k["reason"].get<std::string>() << "\n";
+    md << "\n";
   }
   write_text_atomic(out / "leaderboard.md", md.str());
 

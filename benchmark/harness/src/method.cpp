@@ -17,6 +17,7 @@
 #include "phasebench/core/shell.h"
 #include "phasebench/methods/lista/fixed_point.h"
 #include "phasebench/methods/lista/restore.h"
+#include "phasebench/methods/fcn/network.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/edof.h"
 #include "phasebench/simulate/sensor.h"
@@ -357,13 +358,56 @@ class Lista : public Method {
   std::unique_ptr<lista::FixedPointNetwork> fixed_net_;
 };
 
+// FCN depth (methods/fcn): a trained model from models/fcn (or a folder), continuous or discrete
+// Psi. The model is trained for one mask (its camera.json), so it scores only sets imaged with it.
+class Fcn : public Method {
+ public:
+  Fcn(std::string id, const json& spec) : id_(std::move(id)) {
+    check_fields(spec, {"model", "output"});
+    model_ = spec.value("model", std::string("default"));
+    const std::string o = spec.value("output", std::string("continuous"));
+    if (o != "continuous" && o != "discrete") throw UsageError("methods[" + id_ + "].output: expected continuous or discrete");
+    out_ = o == "continuous" ? fcn::Output::Continuous : fcn::Output::Discrete;
+  }
+  std::string id() const override { return id_; }
+  Task task() const override { return Task::Depth; }
+  json describe() const override {
+    json j = Method::describe();
+    j["model"] = dir_.empty() ? model_ : dir_.string();
+    j["output"] = out_ == fcn::Output::Continuous ? "continuous" : "discrete";
+    return j;
+  }
+  std::string unsuitable(const simulate::CameraConfig& c) const override {
+    const fcn::DepthModel& m = load();
+    if (c.mask.radii != m.camera.mask.radii || c.mask.phases_rad != m.camera.mask.phases_rad || c.focus_distance_m != m.camera.focus_distance_m ||
+        c.sensor.cfa != m.camera.sensor.cfa)
+      return "trained for another mask or focus (" + (dir_ / "camera.json").string() + ")";
+    return {};
+  }
+  void prepare(const simulate::CameraConfig&, const simulate::Optics&) override { load(); }
+  MethodOutput run(const MethodInput& in) override { return {{}, fcn::estimate_depth(*model_obj_, in.raw, out_).psi}; }
+
+ private:
+  const fcn::DepthModel& load() const {
+    if (!model_obj_) {
+      dir_ = model_.find('/') == std::string::npos ? fcn::default_model_dir().parent_path() / model_ : fs::path(model_);
+      model_obj_ = std::make_unique<fcn::DepthModel>(fcn::load_model(dir_));
+    }
+    return *model_obj_;
+  }
+  std::string id_, model_;
+  mutable fs::path dir_;
+  fcn::Output out_ = fcn::Output::Continuous;
+  mutable std::unique_ptr<fcn::DepthModel> model_obj_;
+};
+
 std::vector<std::string> builtin_method_names() {
-  return {"demosaic", "omp", "omp-psi", "lista", "wiener-psi", "sparse-depth", "constant-psi", "external"};
+  return {"demosaic", "omp", "omp-psi", "lista", "fcn", "wiener-psi", "sparse-depth", "constant-psi", "external"};
 }
 
 std::unique_ptr<Method> make_method(const json& spec) {
   if (!spec.is_object() || !spec.contains("method") || !spec["method"].is_string())
-    throw UsageError("methods[]: each entry needs \"method\" (one of demosaic, omp, omp-psi, lista, wiener-psi, "
+    throw UsageError("methods[]: each entry needs \"method\" (one of demosaic, omp, omp-psi, lista, fcn, wiener-psi, "
                      "sparse-depth, constant-psi, external)");
   const std::string m = spec["method"];
   const std::string id = spec.value("id", m == "external" ? std::string() : m);
@@ -378,6 +422,7 @@ std::unique_ptr<Method> make_method(const json& spec) {
   if (m == "omp") return std::make_unique<Omp>(id, false, spec);
   if (m == "omp-psi") return std::make_unique<Omp>(id, true, spec);
   if (m == "lista") return std::make_unique<Lista>(id, spec);
+  if (m == "fcn") return std::make_unique<Fcn>(id, spec);
   if (m == "sparse-depth") return std::make_unique<SparseDepthMethod>(id, spec);
   if (m == "constant-psi") return std::make_unique<ConstantPsi>(id, spec);
   if (m == "external") return std::make_unique<External>(id, spec);

@@ -16,7 +16,7 @@ struct RenderPreset {
   std::string name;
   int width = 256, height = 128, samples = 16, objects = 12;
 };
-RenderPreset render_preset(const std::string& name);  // "quick" or "tauagent"
+RenderPreset render_preset(const std::string& name);  // "quick", "tauagent" or "fcn"
 
 struct RenderOptions {
   std::string blender = "blender";

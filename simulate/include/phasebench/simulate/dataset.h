@@ -42,6 +42,9 @@ struct DatasetSpec {
   // patches
   int patch_px = 32, patches_per_image = 24, rotations = 4;
   double min_patch_std = 0.01;  // linear-luma standard deviation below which a patch is too flat
+  // > 0: also store each position's clean crop with this margin, unrotated (context.npy, row j for
+  // clean rows j*rotations ...), so a learned optics layer can image the patch itself (methods/fcn).
+  int context_px = 0;
   std::vector<double> psis;     // patches: class Psi values; uniform: the Psi values
   // images
   std::vector<int> quarter_turns{0};

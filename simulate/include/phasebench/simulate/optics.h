@@ -8,6 +8,7 @@
 // every ring edge, so edges are integrated exactly), for general pupils by a matrix Fourier
 // transform at the exact output coordinates. Each pixel integrates the intensity over its area
 // (Gauss-Legendre, Q x Q nodes, Q chosen from the optical cutoff). Lengths are in pixels below.
+#include <Eigen/Dense>
 #include <complex>
 #include <string>
 #include <vector>
@@ -29,6 +30,33 @@ struct Kernel {
 // The wavelength samples of a channel (one for monochromatic channels), weights summing to 1.
 struct SpectralSample {
   double wavelength_nm, weight;
+};
+
+// Radial quadrature of the pupil: nodes rho in (0, 1) and weights.
+struct RadialQuadrature {
+  std::vector<double> rho, weight;
+};
+// Gauss-Legendre with `nodes` nodes on each of `panels` equal panels of [0, 1]: nodes that do not
+// depend on the ring edges, for pupils whose edges move (methods/fcn learns them).
+RadialQuadrature panel_quadrature(int panels, int nodes);
+
+// The symmetric-pupil PSF of one channel written as explicit linear algebra, so that another
+// implementation (methods/fcn's differentiable optics layer) can evaluate it with the same nodes and
+// pixel quadrature. For each spectral sample, with the pupil P_j = exp(i phase(rho_j)),
+//   phase(rho) = psi_scale (Psi rho^2 + zernike_ref(rho)) + mask_scale mask_ref(rho),
+//   kernel_octant = weight * norm * pixel * |hankel * P|^2,
+// and the full size x size kernel is kernel_octant[octant_of_pixel] (the PSF has the square's
+// eight-fold symmetry). Equals channel_psf_raw() for the same size and nodes.
+struct PsfOperator {
+  int size = 0;
+  std::vector<int> octant_of_pixel;  // size*size, row-major -> index into the octant rows
+  struct Sample {
+    double wavelength_nm = 0, weight = 0, psi_scale = 0, mask_scale = 0, norm = 0;
+    std::vector<double> rho, zernike_ref;  // nodes and the Zernike phase there at the reference wavelength
+    Eigen::MatrixXd hankel;                // n_r x n_rho, quadrature weights included
+    Eigen::MatrixXd pixel;                 // n_octant x n_r: pixel-area quadrature of the interpolated intensity
+  };
+  std::vector<Sample> samples;
 };
 
 class Optics {
@@ -93,10 +121,13 @@ class Optics {
   // autocorrelation (Eq. 13-14); with_pixel multiplies by the pixel aperture's sinc.
   std::complex<double> otf(int channel, double psi, double fx, double fy, bool with_pixel = false) const;
 
+  // The PSF of channel_psf_raw(channel, Psi, size) as linear algebra (radially symmetric pupils).
+  // nodes == nullptr: channel_psf_raw()'s own (Gauss-Legendre split at the ring edges, sized for the
+  // config's Psi range); otherwise the given nodes (e.g. panel_quadrature for moving edges).
+  PsfOperator psf_operator(int channel, int size, const RadialQuadrature* nodes = nullptr) const;
+
  private:
-  struct RadialNodes {
-    std::vector<double> rho, weight;  // Gauss-Legendre, split at ring edges
-  };
+  using RadialNodes = RadialQuadrature;  // Gauss-Legendre, split at ring edges
   RadialNodes radial_nodes(double lambda_nm, double r_max_px, double psi_abs) const;
   void pixel_kernel_symmetric(double lambda_nm, double psi, int half, std::vector<double>& out,
                               std::vector<double>* d_out) const;

@@ -36,6 +36,9 @@ class Method {
   virtual Task task() const = 0;
   virtual bool told_psi() const { return false; }
   virtual nlohmann::json describe() const { return {{"id", id()}, {"task", to_string(task())}, {"told_psi", told_psi()}}; }
+  // Non-empty: why this method cannot score sets from this camera (e.g. a model trained for
+  // another mask); the harness then skips the pair and lists it in the leaderboard's "skipped".
+  virtual std::string unsuitable(const simulate::CameraConfig&) const { return {}; }
   // Once per camera, untimed (dictionaries, models, PSFs).
   virtual void prepare(const simulate::CameraConfig& camera, const simulate::Optics& optics) = 0;
   // Once per image before it is timed, untimed (e.g. a Psi-told method builds that Psi's dictionary).
@@ -43,7 +46,7 @@ class Method {
   virtual MethodOutput run(const MethodInput& in) = 0;
 };
 
-// {"method": "omp", "id": "...", options...}. Known: demosaic, omp, omp-psi, lista, wiener-psi,
+// {"method": "omp", "id": "...", options...}. Known: demosaic, omp, omp-psi, lista, fcn, wiener-psi,
 // sparse-depth, constant-psi, external. Unknown names and options are errors naming the field.
 std::unique_ptr<Method> make_method(const nlohmann::json& spec);
 std::vector<std::string> builtin_method_names();

@@ -1,0 +1,57 @@
+// FCN depth inference (methods/fcn) on a whole raw frame: full HD (1920x1080, the thesis's 0.22 s
+// on a Titan X GPU is the goal on 2 CPU cores) and 1024x512 (the sensor of thesis-kowa), discrete
+// and continuous output, 1 and 2 LibTorch threads. The shipped default model; timing does not
+// depend on the weights' values (every convolution is dense), so a fresh network of the same
+// architecture stands in when the model folder is missing, and the suite says so.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "phasebench/core/rng.h"
+#include "phasebench/methods/fcn/network.h"
+
+using namespace phasebench;
+
+namespace {
+fcn::DepthModel& model() {
+  static fcn::DepthModel m = [] {
+    const auto dir = fcn::default_model_dir();
+    if (std::filesystem::exists(dir / "model.json")) return fcn::load_model(dir);
+    fcn::NetSpec spec = fcn::NetSpec::from_json(nlohmann::json::object());
+    fcn::DepthModel f{fcn::DepthNet(spec), simulate::load_camera("thesis-kowa"), true, {}};
+    f.net->eval();
+    std::fprintf(stderr, "bench_fcn: %s missing; timing an untrained network of the default architecture\n", dir.c_str());
+    return f;
+  }();
+  return m;
+}
+
+Image random_raw(int w, int h) {
+  Rng rng(5);
+  Image raw(w, h, 1);
+  for (float& v : raw.data) v = float(0.2 + 0.6 * rng.uniform());
+  return raw;
+}
+
+void BM_FcnDepth(benchmark::State& st) {
+  const int w = int(st.range(0)), h = int(st.range(1)), threads = int(st.range(3));
+  const fcn::Output out = st.range(2) ? fcn::Output::Continuous : fcn::Output::Discrete;
+  const Image raw = random_raw(w, h);
+  fcn::DepthModel& m = model();
+  fcn::estimate_depth(m, raw, out, threads);  // warm: allocations, oneDNN primitives
+  for (auto _ : st) benchmark::DoNotOptimize(fcn::estimate_depth(m, raw, out, threads).psi.data.data());
+  st.counters["Mpix/s"] = benchmark::Counter(double(w) * h * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  st.SetLabel(std::string(out == fcn::Output::Continuous ? "continuous" : "discrete") + ", " + std::to_string(threads) + " thread(s)");
+}
+BENCHMARK(BM_FcnDepth)
+    ->ArgNames({"w", "h", "continuous", "threads"})
+    ->Args({1920, 1080, 1, 2})
+    ->Args({1920, 1080, 0, 2})
+    ->Args({1920, 1080, 1, 1})
+    ->Args({1024, 512, 1, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,38 @@
+#pragma once
+// Validation of a trained FCN on an `images` set (thesis Sec. 5.5): confusion matrix (Fig. 50),
+// top-1 and +-1 accuracy, MAD in Psi (discrete and continuous), MAPE in metres, the error against
+// the true Psi and on textureless regions, and MAPE against the focus distance (Fig. 52).
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "phasebench/methods/fcn/network.h"
+#include "phasebench/metrics/classification.h"
+
+namespace phasebench::fcn {
+
+struct FcnEvaluation {
+  metrics::ConfusionMatrix confusion{1};
+  std::size_t pixels = 0, textureless_pixels = 0;
+  double mad_discrete = 0, mad_continuous = -1;    // -1: no regression head
+  double mape_discrete = 0, mape_continuous = -1;  // percent, finite-depth pixels
+  double mad_textureless = 0, mad_textured = 0;    // of the model's best output
+  std::vector<double> class_psi, mad_by_class;     // by true class, best output
+  std::vector<std::pair<float, float>> samples;    // (true, estimated) Psi, a seeded subsample
+  double seconds_per_mpixel = 0;
+  nlohmann::json to_json() const;
+};
+// Textureless: the all-in-focus luma's standard deviation over 15x15 pixels below this (linear).
+constexpr double kTexturelessStd = 0.004;
+
+FcnEvaluation evaluate_fcn(DepthModel& m, const std::filesystem::path& images_dir, const std::string& split);
+// MAPE (%) of the sampled Psi errors were the camera focused at each distance (Fig. 52: same
+// aperture, Eq. 68 with that focus), skipping pixels whose true or estimated depth is infinite.
+std::vector<double> mape_against_focus(const FcnEvaluation& e, const simulate::CameraConfig& camera,
+                                       const std::vector<double>& focus_m);
+// confusion.png (row-normalised, Fig. 50 layout), confusion.json, error_vs_psi.svg, mape_vs_focus.svg
+// and evaluation.json into dir.
+void write_evaluation(const FcnEvaluation& e, const simulate::CameraConfig& camera, const std::filesystem::path& dir,
+                      const std::string& title);
+
+}  // namespace phasebench::fcn

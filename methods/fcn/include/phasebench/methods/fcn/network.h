@@ -1,0 +1,71 @@
+#pragma once
+// The depth network (thesis Sec. 5.4, Fig. 48-49). The inner Psi classifier reads a 32x32 raw Bayer
+// patch: CONV-BN-ReLU blocks with stride 2 instead of pooling, the first convolution on the raw
+// mosaic itself (4x4, stride 2, so every output sees the CFA at the same phase), then a 3x3
+// convolution to one score per Psi class on the 2x2 map, averaged. Run fully convolutionally on a
+// whole frame the same layers give scores at stride 16; a learnable transposed convolution
+// (bilinear at the start) brings them to full resolution (FCN, Fig. 49), and a 1x1 convolution
+// regresses continuous Psi from the class probabilities (softmax of the scores; Sec. 5.4.3).
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <torch/torch.h>
+
+#include "phasebench/core/image.h"
+#include "phasebench/simulate/camera.h"
+
+namespace phasebench::fcn {
+
+struct NetSpec {
+  std::vector<int> widths{16, 32, 64, 64};  // channels of the four stride-2 blocks
+  std::vector<double> class_psi;            // the Psi of each class (default -4 ... 10)
+  int classes() const { return int(class_psi.size()); }
+  nlohmann::json to_json() const;
+  static NetSpec from_json(const nlohmann::json& j);  // validated, names the field
+};
+constexpr int kStride = 16;  // the score map's stride; whole-frame inputs are padded to multiples
+
+class DepthNetImpl : public torch::nn::Module {
+ public:
+  explicit DepthNetImpl(NetSpec spec);
+  torch::Tensor scores(const torch::Tensor& raw);        // [B,1,H,W] -> [B,C,H/16,W/16]
+  torch::Tensor patch_logits(const torch::Tensor& raw);  // [B,1,32,32] -> [B,C]
+  torch::Tensor dense_logits(const torch::Tensor& raw);  // [B,1,H,W] -> [B,C,H,W]
+  torch::Tensor dense_psi(const torch::Tensor& logits);  // [B,C,H,W] scores -> [B,1,H,W] Psi (via softmax)
+  // Parameters of the inner classifier and the upsampling (pre-trained before the regression).
+  std::vector<torch::Tensor> pretrained_parameters();
+  const NetSpec& spec() const { return spec_; }
+
+  torch::nn::Sequential body{nullptr};
+  torch::nn::Conv2d head{nullptr}, regress{nullptr};
+  torch::nn::ConvTranspose2d up{nullptr};
+
+ private:
+  NetSpec spec_;
+};
+TORCH_MODULE(DepthNet);
+
+// A trained model folder: model.pt (weights), model.json (network spec, the camera with the mask
+// it was trained for, provenance, the SHA-256 of model.pt, whether the regression head is trained).
+struct DepthModel {
+  DepthNet net{nullptr};
+  simulate::CameraConfig camera;
+  bool continuous = false;
+  nlohmann::json provenance;
+};
+void save_model(const DepthModel& m, const std::filesystem::path& dir);
+DepthModel load_model(const std::filesystem::path& dir);  // checks the SHA-256; clear errors
+std::filesystem::path default_model_dir();                // the source tree's models/fcn/default
+
+enum class Output { Discrete, Continuous };
+struct DepthEstimate {
+  Image psi;         // Psi per pixel (class centres, or the regression)
+  Image confidence;  // the winning class's softmax probability
+  double seconds = 0;
+};
+// Whole-frame inference. The raw (one channel, the model camera's CFA from (0, 0)) is padded by
+// reflection, which keeps the CFA phase, to multiples of 16; `threads` 0 keeps LibTorch's default.
+DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int threads = 0);
+// The padded [1, 1, H16, W16] input tensor of a raw image.
+torch::Tensor raw_tensor(const Image& raw);
+
+}  // namespace phasebench::fcn

@@ -1,0 +1,195 @@
+#include "phasebench/methods/fcn/evaluate.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "phasebench/core/atomic_file.h"
+#include "phasebench/core/error.h"
+#include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
+#include "phasebench/core/rng.h"
+#include "phasebench/reports/panels.h"
+#include "phasebench/reports/plot.h"
+#include "phasebench/simulate/optics.h"
+
+namespace phasebench::fcn {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json FcnEvaluation::to_json() const {
+  json j = {{"pixels", pixels},
+            {"top1", confusion.top1()},
+            {"within1", confusion.within(1)},
+            {"mad_psi_discrete", mad_discrete},
+            {"mape_percent_discrete", mape_discrete},
+            {"textureless_pixels", textureless_pixels},
+            {"mad_psi_textureless", mad_textureless},
+            {"mad_psi_textured", mad_textured},
+            {"mad_psi_by_true_class", mad_by_class},
+            {"seconds_per_mpixel", seconds_per_mpixel}};
+  if (mad_continuous >= 0) j.update({{"mad_psi_continuous", mad_continuous}, {"mape_percent_continuous", mape_continuous}});
+  return j;
+}
+
+namespace {
+// Local standard deviation of the luma over a (2r+1)^2 box.
+Image local_std(const Image& rgb, int r) {
+  const int W = rgb.width, H = rgb.height;
+  std::vector<double> y(std::size_t(W) * H), s1((W + 1) * std::size_t(H + 1), 0), s2(s1.size(), 0);
+  for (int i = 0; i < H; ++i)
+    for (int j = 0; j < W; ++j)
+      y[std::size_t(i) * W + j] = rgb.channels >= 3 ? 0.2126 * rgb.at(j, i, 0) + 0.7152 * rgb.at(j, i, 1) + 0.0722 * rgb.at(j, i, 2) : rgb.at(j, i, 0);
+  for (int i = 0; i < H; ++i)
+    for (int j = 0; j < W; ++j) {
+      const std::size_t a = std::size_t(i + 1) * (W + 1) + j + 1;
+      const double v = y[std::size_t(i) * W + j];
+      s1[a] = v + s1[a - 1] + s1[a - W - 1] - s1[a - W - 2];
+      s2[a] = v * v + s2[a - 1] + s2[a - W - 1] - s2[a - W - 2];
+    }
+  Image out(W, H, {"std"});
+  for (int i = 0; i < H; ++i)
+    for (int j = 0; j < W; ++j) {
+      const int y0 = std::max(0, i - r), y1 = std::min(H, i + r + 1), x0 = std::max(0, j - r), x1 = std::min(W, j + r + 1);
+      auto box = [&](const std::vector<double>& s) {
+        return s[std::size_t(y1) * (W + 1) + x1] - s[std::size_t(y0) * (W + 1) + x1] - s[std::size_t(y1) * (W + 1) + x0] + s[std::size_t(y0) * (W + 1) + x0];
+      };
+      const double n = double(y1 - y0) * (x1 - x0), m = box(s1) / n;
+      out.at(j, i) = float(std::sqrt(std::max(0.0, box(s2) / n - m * m)));
+    }
+  return out;
+}
+}  // namespace
+
+FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string& split) {
+  const json man = load_json_file((dir / "manifest.json").string());
+  const auto& cp = m.net->spec().class_psi;
+  const int C = int(cp.size());
+  const double lo = cp.front(), step = (cp.back() - cp.front()) / double(C - 1);
+  const simulate::Optics optics(m.camera);
+  FcnEvaluation e;
+  e.confusion = metrics::ConfusionMatrix(C);
+  e.class_psi = cp;
+  std::vector<double> cls_err(C, 0), cls_n(C, 0);
+  double sd = 0, sc = 0, md = 0, mc = 0, tl = 0, tx = 0;
+  std::size_t nz = 0;
+  double seconds = 0, mpix = 0;
+  Rng rng(12345);
+  for (const auto& it : man.at("items")) {
+    if (it.at("split").get<std::string>() != split) continue;
+    const fs::path d = dir / "items" / it.at("id").get<std::string>();
+    const Image raw = read_image(d / "raw.png"), psi = read_image(d / "psi.exr"), depth = read_image(d / "depth.exr");
+    const Image valid = fs::exists(d / "valid.png") ? read_image(d / "valid.png") : Image();
+    const Image tex = fs::exists(d / "aif.exr") ? local_std(read_image(d / "aif.exr"), 7) : Image();
+    const DepthEstimate disc = estimate_depth(m, raw, Output::Discrete);
+    DepthEstimate cont;
+    if (m.continuous) cont = estimate_depth(m, raw, Output::Continuous);
+    seconds += disc.seconds;
+    mpix += raw.width * double(raw.height) * 1e-6;
+    for (int y = 0; y < raw.height; ++y)
+      for (int x = 0; x < raw.width; ++x) {
+        const float t = psi.at(x, y);
+        if (!std::isfinite(t) || (!valid.empty() && valid.at(x, y) < 0.5f)) continue;
+        const int tc = std::clamp(int(std::lround((t - lo) / step)), 0, C - 1);
+        const float pd = disc.psi.at(x, y);
+        const int pc = std::clamp(int(std::lround((pd - lo) / step)), 0, C - 1);
+        e.confusion.add(tc, pc);
+        const float best = m.continuous ? cont.psi.at(x, y) : pd;
+        const double err = std::fabs(best - t);
+        sd += std::fabs(pd - t);
+        if (m.continuous) sc += std::fabs(cont.psi.at(x, y) - t);
+        cls_err[tc] += err;
+        cls_n[tc] += 1;
+        if (!tex.empty() && tex.at(x, y) < kTexturelessStd) tl += err, ++e.textureless_pixels;
+        else tx += err;
+        ++e.pixels;
+        const double z = depth.at(x, y);
+        if (std::isfinite(z) && z > 0 && z < 1e9) {
+          const double zd = optics.depth_from_psi(pd);
+          if (std::isfinite(zd)) md += std::fabs(zd - z) / z;
+          else md += 1;  // an estimate at infinity counts as a 100 % error
+          if (m.continuous) {
+            const double zc = optics.depth_from_psi(cont.psi.at(x, y));
+            mc += std::isfinite(zc) ? std::fabs(zc - z) / z : 1.0;
+          }
+          ++nz;
+        }
+        if (rng.below(64) == 0) e.samples.push_back({t, best});
+      }
+  }
+  if (e.pixels == 0) throw UsageError(dir.string() + ": no valid pixels in the " + split + " split");
+  const double n = double(e.pixels);
+  e.mad_discrete = sd / n;
+  if (m.continuous) e.mad_continuous = sc / n;
+  e.mape_discrete = nz ? 100 * md / double(nz) : 0;
+  if (m.continuous) e.mape_continuous = nz ? 100 * mc / double(nz) : 0;
+  e.mad_textureless = e.textureless_pixels ? tl / double(e.textureless_pixels) : 0;
+  e.mad_textured = e.pixels > e.textureless_pixels ? tx / double(e.pixels - e.textureless_pixels) : 0;
+  for (int c = 0; c < C; ++c) e.mad_by_class.push_back(cls_n[c] ? cls_err[c] / cls_n[c] : 0);
+  e.seconds_per_mpixel = mpix > 0 ? seconds / mpix : 0;
+  return e;
+}
+
+std::vector<double> mape_against_focus(const FcnEvaluation& e, const simulate::CameraConfig& camera, const std::vector<double>& focus_m) {
+  std::vector<double> out;
+  for (double f : focus_m) {
+    simulate::CameraConfig c = camera;
+    c.focus_distance_m = f;
+    const simulate::Optics o(c);
+    double s = 0;
+    std::size_t n = 0;
+    for (auto [t, est] : e.samples) {
+      const double zt = o.depth_from_psi(t), ze = o.depth_from_psi(est);
+      if (!std::isfinite(zt) || !std::isfinite(ze)) continue;
+      s += std::fabs(ze - zt) / zt;
+      ++n;
+    }
+    out.push_back(n ? 100 * s / double(n) : 0);
+  }
+  return out;
+}
+
+void write_evaluation(const FcnEvaluation& e, const simulate::CameraConfig& camera, const fs::path& dir, const std::string& title) {
+  fs::create_directories(dir);
+  const int C = e.confusion.classes();
+  const std::vector<double> norm = e.confusion.normalized();
+  json cj = {{"rows_true_columns_predicted", json::array()}};
+  Image img(C, C, {"v"});
+  for (int t = 0; t < C; ++t) {
+    json row = json::array();
+    for (int p = 0; p < C; ++p) row.push_back(e.confusion.at(t, p)), img.at(p, t) = float(norm[std::size_t(t) * C + p]);
+    cj["rows_true_columns_predicted"].push_back(row);
+  }
+  write_text_atomic(dir / "confusion.json", cj.dump(1) + "\n");
+  // 24 px per cell, colour bar: 0 (dark) ... 1 (bright).
+  Image big(C * 24, C * 24, {"v"});
+  for (int y = 0; y < big.height; ++y)
+    for (int x = 0; x < big.width; ++x) big.at(x, y) = img.at(x / 24, y / 24);
+  write_image(dir / "confusion.png", reports::false_colour(big, 0, 1, 12));
+  json ev = e.to_json();
+  std::vector<double> focus;
+  for (int i = 1; i <= 20; ++i) focus.push_back(0.1 * i);
+  const std::vector<double> mape = mape_against_focus(e, camera, focus);
+  ev["fig52"] = {{"aperture_mm", camera.aperture_diameter_mm()}, {"focus_m", focus}, {"mape_percent", mape}};
+  write_text_atomic(dir / "evaluation.json", ev.dump(1) + "\n");
+  if (!reports::gnuplot_available()) return;
+  {
+    reports::LinePlot p;
+    p.title = title + ": MAD in Psi against the true Psi";
+    p.xlabel = "true Psi (class)";
+    p.ylabel = "mean |Psi error|";
+    reports::Series s{"all pixels", {}, {}, "linespoints"};
+    for (int c = 0; c < C; ++c) s.x.push_back(e.class_psi[c]), s.y.push_back(e.mad_by_class[c]);
+    p.series = {s};
+    reports::write_plot(p, dir / "error_vs_psi.svg", false);
+  }
+  {
+    reports::LinePlot p;
+    p.title = title + ": MAPE against focus distance (Fig. 52, aperture " + format_number(camera.aperture_diameter_mm()) + " mm)";
+    p.xlabel = "focus distance (m)";
+    p.ylabel = "MAPE (%)";
+    p.series = {reports::Series{"our Psi errors", focus, mape, "linespoints"}};
+    reports::write_plot(p, dir / "mape_vs_focus.svg", false);
+  }
+}
+
+}  // namespace phasebench::fcn

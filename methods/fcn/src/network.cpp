@@ -1,0 +1,185 @@
+#include "phasebench/methods/fcn/network.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "phasebench/core/atomic_file.h"
+#include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
+#include "phasebench/core/sha256.h"
+
+namespace phasebench::fcn {
+namespace fs = std::filesystem;
+using nlohmann::json;
+namespace nn = torch::nn;
+
+json NetSpec::to_json() const { return {{"widths", widths}, {"class_psi", class_psi}}; }
+
+NetSpec NetSpec::from_json(const json& j) {
+  JsonFields f(j, "network");
+  NetSpec s;
+  std::vector<double> w = f.numbers("widths", 1, 1024, std::vector<double>{16, 32, 64, 64});
+  if (w.size() != 4) config_fail("network.widths", "needs four widths (the stride-2 blocks)");
+  s.widths.clear();
+  for (double v : w) {
+    if (v != std::floor(v)) config_fail("network.widths", "must be integers");
+    s.widths.push_back(int(v));
+  }
+  s.class_psi = f.numbers("class_psi", -100, 100, std::vector<double>{-4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10});
+  if (s.class_psi.size() < 2) config_fail("network.class_psi", "needs at least two classes");
+  for (std::size_t i = 1; i < s.class_psi.size(); ++i)
+    if (!(s.class_psi[i] > s.class_psi[i - 1])) config_fail("network.class_psi", "must increase");
+  f.finish();
+  return s;
+}
+
+DepthNetImpl::DepthNetImpl(NetSpec spec) : spec_(std::move(spec)) {
+  const auto& w = spec_.widths;
+  nn::Sequential b;
+  auto block = [&](int in, int out, int k, int pad) {
+    b->push_back(nn::Conv2d(nn::Conv2dOptions(in, out, k).stride(2).padding(pad).bias(false)));
+    b->push_back(nn::BatchNorm2d(out));
+    b->push_back(nn::ReLU());
+  };
+  block(1, w[0], 4, 1);  // on the raw mosaic: 2x2 CFA blocks at one phase
+  block(w[0], w[1], 3, 1);
+  block(w[1], w[2], 3, 1);
+  block(w[2], w[3], 3, 1);
+  body = register_module("body", b);
+  const int C = spec_.classes();
+  head = register_module("head", nn::Conv2d(nn::Conv2dOptions(w[3], C, 3).padding(1)));
+  // x16 per class: kernel 32, stride 16, padding 8 is bilinear interpolation when initialised so.
+  up = register_module("up", nn::ConvTranspose2d(nn::ConvTranspose2dOptions(C, C, 2 * kStride).stride(kStride).padding(kStride / 2).groups(C).bias(false)));
+  {
+    torch::NoGradGuard ng;
+    const int K = 2 * kStride;
+    auto wt = torch::zeros({C, 1, K, K});
+    auto a = wt.accessor<float, 4>();
+    const double centre = (K - 1) / 2.0;
+    for (int y = 0; y < K; ++y)
+      for (int x = 0; x < K; ++x) {
+        const float v = float((1 - std::fabs(y - centre) / kStride) * (1 - std::fabs(x - centre) / kStride));
+        for (int c = 0; c < C; ++c) a[c][0][y][x] = v;
+      }
+    up->weight.copy_(wt);
+  }
+  regress = register_module("regress", nn::Conv2d(nn::Conv2dOptions(C, 1, 1)));
+  {
+    torch::NoGradGuard ng;  // start as the expected Psi under the class probabilities; refitted later
+    for (int c = 0; c < C; ++c) regress->weight[0][c][0][0] = spec_.class_psi[std::size_t(c)];
+    regress->bias.zero_();
+  }
+}
+
+torch::Tensor DepthNetImpl::scores(const torch::Tensor& raw) {
+  // Exposure normalisation: the blur cue is relative contrast between colours, not brightness, so
+  // each pixel is divided by the mean of the mosaic around it (a 31x31 box, about the classifier's
+  // patch; separable, exact also at the borders since every row of a clipped box has the same count).
+  namespace F = torch::nn::functional;
+  const torch::Tensor mx = F::avg_pool2d(raw, F::AvgPool2dFuncOptions({1, 31}).stride(1).padding({0, 15}).count_include_pad(false));
+  const torch::Tensor mean = F::avg_pool2d(mx, F::AvgPool2dFuncOptions({31, 1}).stride(1).padding({15, 0}).count_include_pad(false));
+  return head(body->forward(raw / (mean + 0.02) - 1));
+}
+torch::Tensor DepthNetImpl::patch_logits(const torch::Tensor& raw) { return scores(raw).mean({2, 3}); }
+torch::Tensor DepthNetImpl::dense_logits(const torch::Tensor& raw) { return up(scores(raw)); }
+// On the class probabilities: their Psi-weighted sum (the start) is already an estimate, and a linear
+// map of probabilities stays bounded where a map of raw scores would not.
+torch::Tensor DepthNetImpl::dense_psi(const torch::Tensor& logits) { return regress(torch::softmax(logits, 1)); }
+
+std::vector<torch::Tensor> DepthNetImpl::pretrained_parameters() {
+  std::vector<torch::Tensor> p = body->parameters();
+  for (auto& t : head->parameters()) p.push_back(t);
+  for (auto& t : up->parameters()) p.push_back(t);
+  return p;
+}
+
+fs::path default_model_dir() { return fs::path(PHASEBENCH_MODELS_DEFAULT) / "fcn" / "default"; }
+
+void save_model(const DepthModel& m, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path pt = dir / "model.pt", tmp = dir / "model.pt.tmp";
+  torch::serialize::OutputArchive ar;
+  m.net->save(ar);
+  ar.save_to(tmp.string());
+  fs::rename(tmp, pt);
+  json j = {{"format", "phasebench-fcn-1"},
+            {"network", m.net->spec().to_json()},
+            {"camera", m.camera.to_json()},
+            {"continuous", m.continuous},
+            {"weights_sha256", sha256_file(pt)},
+            {"provenance", m.provenance}};
+  write_text_atomic(dir / "model.json", j.dump(1) + "\n");
+}
+
+DepthModel load_model(const fs::path& dir) {
+  const fs::path mj = dir / "model.json", pt = dir / "model.pt";
+  if (!fs::exists(mj) || !fs::exists(pt))
+    throw UsageError("FCN model " + dir.string() + ": needs model.json and model.pt (train one with `phasebench train fcn`)");
+  const json j = load_json_file(mj.string());
+  if (j.value("format", std::string()) != "phasebench-fcn-1") throw UsageError(mj.string() + ": not a phasebench FCN model");
+  if (sha256_file(pt) != j.at("weights_sha256").get<std::string>())
+    throw UsageError(pt.string() + ": SHA-256 differs from model.json (a corrupt or replaced weights file)");
+  DepthModel m;
+  m.net = DepthNet(NetSpec::from_json(j.at("network")));
+  torch::serialize::InputArchive ar;
+  ar.load_from(pt.string());
+  m.net->load(ar);
+  m.net->eval();
+  m.camera = simulate::CameraConfig::from_json(j.at("camera"));
+  m.continuous = j.value("continuous", false);
+  m.provenance = j.value("provenance", json::object());
+  return m;
+}
+
+torch::Tensor raw_tensor(const Image& raw) {
+  if (raw.channels != 1) throw UsageError("FCN depth: the raw must be one channel (a Bayer mosaic)");
+  if (raw.width < 1 || raw.height < 1) throw UsageError("FCN depth: empty raw image");
+  torch::Tensor t = torch::from_blob(const_cast<float*>(raw.data.data()), {1, 1, raw.height, raw.width}, torch::kFloat32).clone();
+  t = torch::nan_to_num(t, 0.0, 1.0, 0.0).clamp(0, 1);
+  const int H = (raw.height + kStride - 1) / kStride * kStride, W = (raw.width + kStride - 1) / kStride * kStride;
+  // Reflection (without repeating the edge) maps row H-1+d to H-1-d: same parity, same CFA colour.
+  // It needs the image longer than the pad, so tiny frames grow by repeated reflection.
+  while (t.size(2) < H || t.size(3) < W) {
+    const std::int64_t ph = std::min<std::int64_t>(H - t.size(2), t.size(2) - 1), pw = std::min<std::int64_t>(W - t.size(3), t.size(3) - 1);
+    if (ph <= 0 && pw <= 0) {  // a 1-pixel dimension: repeat it (a 1-px frame has one colour only anyway)
+      t = torch::nn::functional::pad(t, torch::nn::functional::PadFuncOptions({0, W - t.size(3), 0, H - t.size(2)}).mode(torch::kReplicate));
+      break;
+    }
+    t = torch::nn::functional::pad(t, torch::nn::functional::PadFuncOptions({0, std::max<std::int64_t>(pw, 0), 0, std::max<std::int64_t>(ph, 0)}).mode(torch::kReflect));
+  }
+  return t;
+}
+
+DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int threads) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (out == Output::Continuous && !m.continuous)
+    throw UsageError("FCN depth: this model's regression head is not trained; use the discrete output (fcn-discrete)");
+  if (threads > 0) torch::set_num_threads(threads);
+  torch::NoGradGuard ng;
+  m.net->eval();
+  const torch::Tensor x = raw_tensor(raw);
+  const torch::Tensor logits = m.net->dense_logits(x);
+  const torch::Tensor prob = torch::softmax(logits, 1);
+  const auto [conf, cls] = prob.max(1);
+  torch::Tensor psi;
+  if (out == Output::Continuous) {
+    psi = m.net->dense_psi(logits).squeeze(1);
+  } else {
+    const auto& cp = m.net->spec().class_psi;
+    psi = torch::tensor(cp, torch::kFloat64).to(torch::kFloat32).index({cls});
+  }
+  // Bounded output whatever the input: the regression may not leave the trained range by much.
+  const auto& cp = m.net->spec().class_psi;
+  psi = psi.clamp(cp.front() - 0.5, cp.back() + 0.5);
+  DepthEstimate e;
+  e.psi = Image(raw.width, raw.height, {"Psi"});
+  e.confidence = Image(raw.width, raw.height, {"confidence"});
+  const torch::Tensor ps = psi[0].slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
+  const torch::Tensor cs = conf[0].slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
+  std::copy(ps.data_ptr<float>(), ps.data_ptr<float>() + ps.numel(), e.psi.data.begin());
+  std::copy(cs.data_ptr<float>(), cs.data_ptr<float>() + cs.numel(), e.confidence.data.begin());
+  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+}  // namespace phasebench::fcn

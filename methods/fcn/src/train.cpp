@@ -1,0 +1,575 @@
+#include "phasebench/methods/fcn/train.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Dense>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "phasebench/core/atomic_file.h"
+#include "phasebench/core/error.h"
+#include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
+#include "phasebench/core/npy.h"
+#include "phasebench/core/progress.h"
+#include "phasebench/core/rng.h"
+#include "phasebench/core/sha256.h"
+#include "phasebench/simulate/dataset.h"
+
+namespace phasebench::fcn {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<std::int64_t> shuffled(std::size_t n, std::uint64_t seed) {
+  std::vector<std::int64_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng(seed);
+  for (std::size_t i = n; i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  return order;
+}
+
+torch::Tensor image_tensor(const Image& img, int c = 0) {
+  return torch::from_blob(const_cast<float*>(img.plane(c)), {1, 1, img.height, img.width}, torch::kFloat32).clone();
+}
+
+// Class index of each Psi (nearest class centre); -100 (ignored) where the truth does not count.
+torch::Tensor class_targets(const torch::Tensor& psi, const torch::Tensor& valid, const std::vector<double>& cp) {
+  const double lo = cp.front(), step = (cp.back() - cp.front()) / double(cp.size() - 1);
+  torch::Tensor k = ((psi - lo) / step).round().clamp(0, double(cp.size() - 1)).to(torch::kInt64);
+  return torch::where(valid > 0.5, k, torch::full_like(k, -100));
+}
+
+void save_checkpoint(const fs::path& path, torch::nn::Module& net, torch::optim::Optimizer& optim, const json& state,
+                     torch::nn::Module* optics = nullptr) {
+  fs::create_directories(path.parent_path());
+  torch::serialize::OutputArchive out, oout;
+  net.save(out);
+  optim.save(oout);
+  out.write("optimizer", oout);
+  if (optics) {
+    torch::serialize::OutputArchive mo;
+    optics->save(mo);
+    out.write("optics", mo);
+  }
+  const fs::path tmp = path.string() + ".tmp";
+  out.save_to(tmp.string());
+  fs::rename(tmp, path);
+  write_text_atomic(path.string() + ".json", state.dump(1) + "\n");
+}
+
+// Loads a checkpoint written by save_checkpoint if its key matches; returns its state or null.
+json load_checkpoint(const fs::path& path, const std::string& key, torch::nn::Module& net, torch::optim::Optimizer& optim,
+                     torch::nn::Module* optics = nullptr) {
+  const fs::path js = path.string() + ".json";
+  if (path.empty() || !fs::exists(path) || !fs::exists(js)) return nullptr;
+  json state = load_json_file(js.string());
+  if (state.value("key", std::string()) != key) {
+    spdlog::warn("checkpoint {} belongs to another run; starting afresh", path.string());
+    return nullptr;
+  }
+  torch::serialize::InputArchive in, oin;
+  in.load_from(path.string());
+  net.load(in);
+  in.read("optimizer", oin);
+  optim.load(oin);
+  if (optics) {
+    torch::serialize::InputArchive mo;
+    in.read("optics", mo);
+    optics->load(mo);
+  }
+  return state;
+}
+
+std::string key_of(const json& j) { return sha256_hex(j.dump()); }
+}  // namespace
+
+// ---------------------------------------------------------------- spec
+
+FcnTrainSpec parse_fcn_train_spec(const json& j) {
+  if (!j.is_object()) throw ConfigError("FCN training spec: expected a JSON object");
+  JsonFields f(j, "");
+  FcnTrainSpec s;
+  s.name = f.string("name");
+  if (s.name.empty() || s.name.find('/') != std::string::npos) config_fail("name", "must be a non-empty folder name");
+  s.camera = simulate::load_camera(f.string("camera", {}, std::string("thesis-kowa")));
+  s.seed = std::uint64_t(f.integer("seed", 0, 1 << 30, 1));
+  s.threads = f.integer("threads", 1, 256, 1);
+  if (const json* n = f.raw("network")) s.network = NetSpec::from_json(*n);
+  else s.network = NetSpec::from_json(json::object());
+  if (auto o = f.object("optics")) {
+    s.optics.kernel_px = o->integer("kernel_px", 3, 257, 65);
+    if (s.optics.kernel_px % 2 == 0) config_fail("optics.kernel_px", "must be odd");
+    s.learn_mask = o->boolean("learn_mask", true);
+    s.optics.edge_width = o->number("edge_width", 0, 0.2, 0.01);
+    if (s.learn_mask && !(s.optics.edge_width > 0)) config_fail("optics.edge_width", "must be > 0 to learn the ring radii");
+    s.optics.learn_radii = o->boolean("learn_radii", true);
+    o->finish();
+  }
+  if (!s.learn_mask) {
+    s.optics.edge_width = 0;
+    s.optics.learn_radii = s.optics.learn_phases = false;
+  }
+  {
+    auto p = f.object("patches", true);
+    s.patches.dir = p->string("dir");
+    s.patches.spec = p->string("spec", {}, std::string());
+    p->finish();
+  }
+  s.images_spec = f.string("images_spec", {}, std::string());
+  s.stages_fcn = f.boolean("fcn_stages", true);
+  if (s.stages_fcn && s.images_spec.empty()) config_fail("images_spec", "required unless fcn_stages is false");
+  if (auto c = f.object("classifier")) {
+    s.classifier.epochs = c->integer("epochs", 1, 10000, 10);
+    s.classifier.harden_epochs = c->integer("harden_epochs", 0, 10000, 2);
+    s.classifier.batch = c->integer("batch", 1, 1 << 16, 128);
+    s.classifier.learning_rate = c->number("learning_rate", 0, 10, 1e-3, true);
+    s.classifier.decay = c->number("decay", 0, 1, 0.85, true);
+    s.classifier.phase_learning_rate = c->number("phase_learning_rate", 0, 10, 0.02);
+    s.classifier.radius_learning_rate = c->number("radius_learning_rate", 0, 1, 2e-3);
+    s.classifier.max_steps = std::size_t(c->integer("max_steps", 0, 1 << 30, 0));
+    s.classifier.max_contexts = std::size_t(c->integer("max_contexts", 0, 1 << 30, 0));
+    c->finish();
+  }
+  if (auto c = f.object("fcn")) {
+    s.fcn.epochs = c->integer("epochs", 0, 10000, 12);
+    s.fcn.batch = c->integer("batch", 1, 1024, 8);
+    s.fcn.crop_px = c->integer("crop_px", 32, 4096, 128);
+    if (s.fcn.crop_px % kStride) config_fail("fcn.crop_px", "must be a multiple of 16");
+    s.fcn.crops_per_item = c->integer("crops_per_item", 1, 10000, 8);
+    s.fcn.learning_rate = c->number("learning_rate", 0, 10, 5e-4, true);
+    s.fcn.decay = c->number("decay", 0, 1, 0.9, true);
+    s.fcn.max_steps = std::size_t(c->integer("max_steps", 0, 1 << 30, 0));
+    s.fcn.balance_classes = c->boolean("balance_classes", true);
+    c->finish();
+  }
+  if (auto c = f.object("continuous")) {
+    s.continuous.epochs = c->integer("epochs", 0, 10000, 6);
+    s.continuous.loss = c->string("loss", {"l1", "l2"}, std::string("l1"));
+    s.continuous.learning_rate = c->number("learning_rate", 0, 10, 1e-3, true);
+    s.continuous.pretrained_factor = c->number("pretrained_factor", 0, 1, 0.01);
+    s.continuous.max_steps = std::size_t(c->integer("max_steps", 0, 1 << 30, 0));
+    c->finish();
+  }
+  f.finish();
+  s.resolved = {{"name", s.name},
+                {"camera", s.camera.to_json()},
+                {"seed", s.seed},
+                {"threads", s.threads},
+                {"network", s.network.to_json()},
+                {"optics", {{"kernel_px", s.optics.kernel_px}, {"learn_mask", s.learn_mask}, {"edge_width", s.optics.edge_width},
+                            {"learn_radii", s.optics.learn_radii}}},
+                {"patches", {{"dir", s.patches.dir.string()}, {"spec", s.patches.spec.string()}}},
+                {"images_spec", s.images_spec.string()},
+                {"fcn_stages", s.stages_fcn},
+                {"classifier", {{"epochs", s.classifier.epochs}, {"harden_epochs", s.classifier.harden_epochs},
+                                {"batch", s.classifier.batch}, {"learning_rate", s.classifier.learning_rate},
+                                {"decay", s.classifier.decay}, {"phase_learning_rate", s.classifier.phase_learning_rate},
+                                {"radius_learning_rate", s.classifier.radius_learning_rate},
+                                {"max_steps", s.classifier.max_steps}, {"max_contexts", s.classifier.max_contexts}}},
+                {"fcn", {{"epochs", s.fcn.epochs}, {"batch", s.fcn.batch}, {"crop_px", s.fcn.crop_px},
+                         {"crops_per_item", s.fcn.crops_per_item}, {"learning_rate", s.fcn.learning_rate},
+                         {"decay", s.fcn.decay}, {"max_steps", s.fcn.max_steps}, {"balance_classes", s.fcn.balance_classes}}},
+                {"continuous", {{"epochs", s.continuous.epochs}, {"loss", s.continuous.loss},
+                                {"learning_rate", s.continuous.learning_rate},
+                                {"pretrained_factor", s.continuous.pretrained_factor}, {"max_steps", s.continuous.max_steps}}}};
+  return s;
+}
+
+FcnTrainSpec load_fcn_train_spec(const fs::path& file) {
+  try {
+    return parse_fcn_train_spec(load_json_file(file.string()));
+  } catch (const ConfigError& e) {
+    throw ConfigError(file.string() + ": " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------- stage 1
+
+PatchContexts load_contexts(const fs::path& dir, const std::string& split, std::size_t max) {
+  const fs::path f = dir / "patches" / (split + "_context.npy");
+  if (!fs::exists(f))
+    throw UsageError(f.string() + ": missing; the FCN needs a patches set built with \"context_px\" (clean context around each patch)");
+  const NpyArray a = read_npy(f);
+  if (a.type != NpyType::F32 || a.shape.size() != 4 || a.shape[1] != 3) throw UsageError(f.string() + ": expected float32 [N, 3, S, S]");
+  const json m = load_json_file((dir / "manifest.json").string());
+  PatchContexts p;
+  p.patch_px = m.at("spec").at("patch_px").get<int>();
+  std::int64_t n = a.shape[0];
+  if (max) n = std::min<std::int64_t>(n, std::int64_t(max));
+  p.contexts = torch::from_blob(const_cast<unsigned char*>(a.bytes.data()), {a.shape[0], 3, a.shape[2], a.shape[3]}, torch::kFloat32)
+                   .slice(0, 0, n)
+                   .clone();
+  return p;
+}
+
+namespace {
+// Images a batch: contexts [B,3,S,S] at classes `labels` through `kernels` [C,3,k,k] -> raw [B,1,P,P].
+torch::Tensor image_batch(const torch::Tensor& contexts, const torch::Tensor& labels, const torch::Tensor& kernels, int patch_px,
+                          simulate::Cfa cfa, double sigma_dn, torch::Generator& gen) {
+  const torch::Tensor k = kernels.index_select(0, labels);
+  const torch::Tensor coded = image_contexts(contexts, k, patch_px);
+  return sensor_readout(bayer_mosaic(coded, cfa), sigma_dn, 8, gen);
+}
+}  // namespace
+
+metrics::ConfusionMatrix evaluate_classifier(DepthNet& net, OpticsLayer& optics, const PatchContexts& test, simulate::Cfa cfa,
+                                             double sigma_dn, std::uint64_t seed) {
+  torch::NoGradGuard ng;
+  net->eval();
+  const auto& cp = net->spec().class_psi;
+  const int C = int(cp.size());
+  const torch::Tensor kernels = optics->forward(torch::tensor(cp, torch::kFloat64)).to(torch::kFloat32);
+  metrics::ConfusionMatrix cm(C);
+  torch::Generator gen = at::detail::createCPUGenerator(seed);
+  const std::int64_t n = test.contexts.size(0), B = 256;
+  for (int c = 0; c < C; ++c)
+    for (std::int64_t lo = 0; lo < n; lo += B) {
+      const std::int64_t hi = std::min(n, lo + B);
+      const torch::Tensor labels = torch::full({hi - lo}, c, torch::kInt64);
+      const torch::Tensor raw = image_batch(test.contexts.slice(0, lo, hi), labels, kernels, test.patch_px, cfa, sigma_dn, gen);
+      const torch::Tensor pred = net->patch_logits(raw).argmax(1);
+      auto pa = pred.accessor<std::int64_t, 1>();
+      for (std::int64_t i = 0; i < pred.size(0); ++i) cm.add(c, int(pa[i]));
+    }
+  net->train();
+  return cm;
+}
+
+metrics::ConfusionMatrix evaluate_classifier_on_raws(DepthNet& net, const fs::path& dir, const std::string& split, std::size_t max) {
+  torch::NoGradGuard ng;
+  net->eval();
+  const NpyArray raw = read_npy(dir / "patches" / (split + "_raw.npy"));
+  const NpyArray lab = read_npy(dir / "patches" / (split + "_labels.npy"));
+  if (raw.type != NpyType::U8) throw UsageError("evaluate_classifier_on_raws: expected 8-bit raws");
+  std::int64_t n = raw.shape[0];
+  if (max) n = std::min<std::int64_t>(n, std::int64_t(max));
+  const torch::Tensor r = torch::from_blob(const_cast<unsigned char*>(raw.bytes.data()), {raw.shape[0], 1, raw.shape[1], raw.shape[2]},
+                                           torch::kUInt8);
+  metrics::ConfusionMatrix cm(net->spec().classes());
+  for (std::int64_t lo = 0; lo < n; lo += 512) {
+    const std::int64_t hi = std::min(n, lo + 512);
+    const torch::Tensor x = r.slice(0, lo, hi).to(torch::kFloat32) / 255.0;
+    const torch::Tensor pred = net->patch_logits(x).argmax(1);
+    auto pa = pred.accessor<std::int64_t, 1>();
+    for (std::int64_t i = 0; i < pred.size(0); ++i) cm.add(int(lab.as<std::uint8_t>()[lo + i]), int(pa[i]));
+  }
+  net->train();
+  return cm;
+}
+
+ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const PatchContexts& train, const PatchContexts& test,
+                                  const ClassifierOptions& opt, simulate::Cfa cfa, double sigma_dn, std::uint64_t seed, int epochs,
+                                  const fs::path& checkpoint, bool progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& cp = net->spec().class_psi;
+  const int C = int(cp.size());
+  const torch::Tensor class_psi = torch::tensor(cp, torch::kFloat64);
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(net->parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate));
+  const bool learn_phases = optics->phases.requires_grad(), learn_radii = optics->radii.requires_grad();
+  if (learn_phases) groups.emplace_back(std::vector<torch::Tensor>{optics->phases}, std::make_unique<torch::optim::AdamOptions>(opt.phase_learning_rate));
+  if (learn_radii) groups.emplace_back(std::vector<torch::Tensor>{optics->radii}, std::make_unique<torch::optim::AdamOptions>(opt.radius_learning_rate));
+  torch::optim::Adam optim(groups, torch::optim::AdamOptions(opt.learning_rate));
+  const std::vector<double> base_lr = {opt.learning_rate, learn_phases ? opt.phase_learning_rate : opt.radius_learning_rate,
+                                       opt.radius_learning_rate};
+  ClassifierReport rep;
+  const std::string key = key_of({{"seed", seed}, {"epochs", epochs}, {"n", train.contexts.size(0)}, {"lr", opt.learning_rate},
+                                  {"mask", learn_phases || learn_radii}, {"edge", optics->options().edge_width},
+                                  {"radii0", std::vector<double>(optics->mask().radii)}});
+  int start = 0;
+  const bool learn = learn_phases || learn_radii;
+  if (json st = load_checkpoint(checkpoint, key, *net, optim, learn ? optics.ptr().get() : nullptr); !st.is_null()) {
+    start = st.at("epoch").get<int>();
+    rep.train_loss = st.at("train_loss").get<std::vector<double>>();
+    rep.test_top1 = st.at("test_top1").get<std::vector<double>>();
+    rep.mask_history = st.at("mask_history").get<std::vector<json>>();
+    rep.steps = st.at("steps").get<std::size_t>();
+    rep.resumed_from_epoch = start;
+    spdlog::info("classifier: resuming after epoch {} from {}", start, checkpoint.string());
+  }
+  const std::int64_t n = train.contexts.size(0);
+  const std::size_t pairs = std::size_t(n) * std::size_t(C);
+  const std::size_t batches = (pairs + std::size_t(opt.batch) - 1) / std::size_t(opt.batch);
+  net->train();
+  for (int epoch = start; epoch < epochs; ++epoch) {
+    if (opt.max_steps && rep.steps >= opt.max_steps) break;
+    for (std::size_t g = 0; g < optim.param_groups().size(); ++g)
+      optim.param_groups()[g].options().set_lr(base_lr[std::min<std::size_t>(g, 2)] * std::pow(opt.decay, epoch));
+    const std::vector<std::int64_t> order = shuffled(pairs, derive_seed(seed, 100 + std::uint64_t(epoch)));
+    torch::Generator gen = at::detail::createCPUGenerator(derive_seed(seed, 200 + std::uint64_t(epoch)));
+    Rng rot_rng(derive_seed(seed, 300 + std::uint64_t(epoch)));
+    std::unique_ptr<Progress> bar;
+    if (progress) bar = std::make_unique<Progress>("classifier epoch " + std::to_string(epoch + 1) + "/" + std::to_string(epochs), batches);
+    double sum = 0;
+    std::size_t seen = 0;
+    for (std::size_t b = 0; b < batches; ++b) {
+      if (opt.max_steps && rep.steps >= opt.max_steps) break;
+      const std::size_t lo = b * std::size_t(opt.batch), hi = std::min(pairs, lo + std::size_t(opt.batch));
+      std::vector<torch::Tensor> ctx;
+      std::vector<std::int64_t> lab;
+      for (std::size_t i = lo; i < hi; ++i) {
+        const std::int64_t ci = order[i] / C, cl = order[i] % C;
+        // A quarter turn of the scene before imaging (the PSF is symmetric, the CFA is not turned).
+        ctx.push_back(torch::rot90(train.contexts[ci], std::int64_t(rot_rng.below(4)), {1, 2}));
+        lab.push_back(cl);
+      }
+      const torch::Tensor labels = torch::tensor(lab, torch::kInt64);
+      optim.zero_grad();
+      const torch::Tensor kernels = optics->forward(class_psi).to(torch::kFloat32);
+      const torch::Tensor raw = image_batch(torch::stack(ctx), labels, kernels, train.patch_px, cfa, sigma_dn, gen);
+      const torch::Tensor loss = torch::nn::functional::cross_entropy(net->patch_logits(raw), labels);
+      loss.backward();
+      optim.step();
+      if (learn) optics->project();
+      sum += loss.item<double>() * double(hi - lo);
+      seen += hi - lo;
+      ++rep.steps;
+      if (bar) bar->tick();
+    }
+    if (bar) bar->finish();
+    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
+    const metrics::ConfusionMatrix cm = evaluate_classifier(net, optics, test, cfa, sigma_dn, derive_seed(seed, 999));
+    rep.test_top1.push_back(cm.top1());
+    const simulate::RingMask mk = optics->mask();
+    rep.mask_history.push_back({{"epoch", epoch + 1}, {"radii", mk.radii}, {"phases_rad", mk.phases_rad}});
+    spdlog::info("classifier epoch {}/{}: loss {:.4f}, test top-1 {:.3f}, +-1 {:.3f}{}", epoch + 1, epochs, rep.train_loss.back(),
+                 cm.top1(), cm.within(1), learn ? ", mask " + json(mk.radii).dump() + " " + json(mk.phases_rad).dump() : "");
+    if (!checkpoint.empty())
+      save_checkpoint(checkpoint, *net, optim,
+                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"test_top1", rep.test_top1},
+                       {"mask_history", rep.mask_history}, {"steps", rep.steps}},
+                      learn ? optics.ptr().get() : nullptr);
+  }
+  rep.seconds = seconds_since(t0);
+  return rep;
+}
+
+// ---------------------------------------------------------------- stages 2 and 3
+
+ImageSet load_image_set(const fs::path& dir, const std::string& split) {
+  const json m = load_json_file((dir / "manifest.json").string());
+  ImageSet s;
+  for (const auto& it : m.at("items")) {
+    if (it.at("split").get<std::string>() != split) continue;
+    const fs::path d = dir / "items" / it.at("id").get<std::string>();
+    const Image raw = read_image(d / "raw.png");
+    const Image psi = read_image(d / "psi.exr");
+    torch::Tensor valid = torch::ones({1, 1, raw.height, raw.width});
+    if (fs::exists(d / "valid.png")) valid = (image_tensor(read_image(d / "valid.png")) > 0.5).to(torch::kFloat32);
+    torch::Tensor p = image_tensor(psi);
+    valid = valid * torch::isfinite(p).to(torch::kFloat32);
+    s.raw.push_back(image_tensor(raw));
+    s.psi.push_back(torch::nan_to_num(p, 0.0, 0.0, 0.0));
+    s.valid.push_back(valid);
+    s.ids.push_back(it.at("id").get<std::string>());
+  }
+  if (s.raw.empty()) throw UsageError(dir.string() + ": no items in the " + split + " split");
+  return s;
+}
+
+namespace {
+struct Crop {
+  torch::Tensor raw, psi, valid;
+};
+// Random crops at even offsets (the CFA phase), crop_px or the whole (16-multiple) frame if smaller.
+std::vector<Crop> epoch_crops(const ImageSet& set, const FcnOptions& o, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Crop> crops;
+  for (std::size_t i = 0; i < set.raw.size(); ++i) {
+    const std::int64_t H = set.raw[i].size(2), W = set.raw[i].size(3);
+    const std::int64_t ch = std::min<std::int64_t>(o.crop_px, H / kStride * kStride), cw = std::min<std::int64_t>(o.crop_px, W / kStride * kStride);
+    if (ch < kStride || cw < kStride) continue;
+    for (int k = 0; k < o.crops_per_item; ++k) {
+      const std::int64_t y = 2 * std::int64_t(rng.below(std::uint64_t((H - ch) / 2 + 1)));
+      const std::int64_t x = 2 * std::int64_t(rng.below(std::uint64_t((W - cw) / 2 + 1)));
+      auto cut = [&](const torch::Tensor& t) { return t.slice(2, y, y + ch).slice(3, x, x + cw); };
+      crops.push_back({cut(set.raw[i]), cut(set.psi[i]), cut(set.valid[i])});
+    }
+  }
+  return crops;
+}
+
+// Batches of same-size crops (crops from frames smaller than crop_px go alone).
+template <class Fn>
+void for_batches(const std::vector<Crop>& crops, const std::vector<std::int64_t>& order, int batch, Fn fn) {
+  std::vector<std::int64_t> cur;
+  auto flush = [&] {
+    if (cur.empty()) return;
+    std::vector<torch::Tensor> r, p, v;
+    for (auto i : cur) r.push_back(crops[i].raw), p.push_back(crops[i].psi), v.push_back(crops[i].valid);
+    fn(torch::cat(r), torch::cat(p), torch::cat(v));
+    cur.clear();
+  };
+  for (auto i : order) {
+    if (!cur.empty() && (crops[i].raw.sizes() != crops[cur[0]].raw.sizes())) flush();
+    cur.push_back(i);
+    if (int(cur.size()) == batch) flush();
+  }
+  flush();
+}
+}  // namespace
+
+FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOptions& opt, std::uint64_t seed, const fs::path& checkpoint,
+                             bool progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::optim::Adam optim(net->pretrained_parameters(), torch::optim::AdamOptions(opt.learning_rate));
+  FcnReport rep;
+  const std::string key = key_of({{"stage", "fcn"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"n", train.raw.size()},
+                                  {"balance", opt.balance_classes}, {"decay", opt.decay}});
+  int start = 0;
+  if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
+    start = st.at("epoch").get<int>();
+    rep.train_loss = st.at("train_loss").get<std::vector<double>>();
+    rep.steps = st.at("steps").get<std::size_t>();
+  }
+  const auto& cp = net->spec().class_psi;
+  // Class weights 1 / sqrt(frequency) (normalised to mean 1): rendered scenes put a quarter of their
+  // pixels at the far end of the range, which would otherwise dominate the loss.
+  torch::Tensor class_weight = torch::ones({std::int64_t(cp.size())});
+  if (opt.balance_classes) {
+    torch::Tensor count = torch::zeros({std::int64_t(cp.size())}, torch::kFloat64);
+    for (std::size_t i = 0; i < train.raw.size(); ++i) {
+      const torch::Tensor t = class_targets(train.psi[i], train.valid[i], cp).flatten();
+      const torch::Tensor ok = t.masked_select(t >= 0);
+      count += torch::bincount(ok, {}, std::int64_t(cp.size())).to(torch::kFloat64);
+    }
+    class_weight = (1.0 / (count + 1).sqrt());
+    class_weight = (class_weight / class_weight.mean()).to(torch::kFloat32);
+  }
+  net->train();
+  for (int epoch = start; epoch < opt.epochs; ++epoch) {
+    if (opt.max_steps && rep.steps >= opt.max_steps) break;
+    for (auto& g : optim.param_groups()) g.options().set_lr(opt.learning_rate * std::pow(opt.decay, epoch));
+    const std::vector<Crop> crops = epoch_crops(train, opt, derive_seed(seed, 400 + std::uint64_t(epoch)));
+    const std::vector<std::int64_t> order = shuffled(crops.size(), derive_seed(seed, 500 + std::uint64_t(epoch)));
+    std::unique_ptr<Progress> bar;
+    if (progress) bar = std::make_unique<Progress>("FCN epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), crops.size());
+    double sum = 0;
+    std::size_t seen = 0;
+    for_batches(crops, order, opt.batch, [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
+      if (opt.max_steps && rep.steps >= opt.max_steps) return;
+      const torch::Tensor target = class_targets(psi, valid, cp).squeeze(1);
+      if ((target >= 0).sum().item<std::int64_t>() == 0) return;
+      optim.zero_grad();
+      const torch::Tensor loss = torch::nn::functional::cross_entropy(
+          net->dense_logits(raw), target, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).weight(class_weight));
+      loss.backward();
+      optim.step();
+      sum += loss.item<double>() * double(raw.size(0));
+      seen += std::size_t(raw.size(0));
+      ++rep.steps;
+      if (bar) bar->tick(std::size_t(raw.size(0)));
+    });
+    if (bar) bar->finish();
+    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
+    spdlog::info("FCN (discrete) epoch {}/{}: loss {:.4f}", epoch + 1, opt.epochs, rep.train_loss.back());
+    if (!checkpoint.empty())
+      save_checkpoint(checkpoint, *net, optim, {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}});
+  }
+  rep.seconds = seconds_since(t0);
+  return rep;
+}
+
+double fit_regression_head(DepthNet& net, const ImageSet& train, std::uint64_t seed) {
+  torch::NoGradGuard ng;
+  net->eval();
+  const int C = net->spec().classes();
+  // Up to 4000 valid pixels per frame, least squares psi ~ w . p + b on the class probabilities p
+  // (they sum to one, so w and b are not unique: a small ridge picks the least-norm solution).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(C + 1, C + 1);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(C + 1);
+  std::vector<std::pair<Eigen::VectorXd, double>> samples;
+  Rng rng(seed);
+  for (std::size_t i = 0; i < train.raw.size(); ++i) {
+    const std::int64_t H = train.raw[i].size(2) / kStride * kStride, W = train.raw[i].size(3) / kStride * kStride;
+    if (H < kStride || W < kStride) continue;
+    const torch::Tensor logits =
+        torch::softmax(net->dense_logits(train.raw[i].slice(2, 0, H).slice(3, 0, W)), 1).to(torch::kFloat64).contiguous();
+    const torch::Tensor psi = train.psi[i].slice(2, 0, H).slice(3, 0, W).to(torch::kFloat64).contiguous();
+    const torch::Tensor val = train.valid[i].slice(2, 0, H).slice(3, 0, W).contiguous();
+    auto la = logits.accessor<double, 4>();
+    auto pa = psi.accessor<double, 4>();
+    auto va = val.accessor<float, 4>();
+    for (int k = 0; k < 4000; ++k) {
+      const std::int64_t y = std::int64_t(rng.below(std::uint64_t(H))), x = std::int64_t(rng.below(std::uint64_t(W)));
+      if (va[0][0][y][x] < 0.5) continue;
+      Eigen::VectorXd f(C + 1);
+      for (int c = 0; c < C; ++c) f[c] = la[0][c][y][x];
+      f[C] = 1;
+      A += f * f.transpose();
+      rhs += f * pa[0][0][y][x];
+      samples.push_back({f, pa[0][0][y][x]});
+    }
+  }
+  if (samples.empty()) throw UsageError("FCN regression: no valid pixels to fit the head");
+  A.diagonal().array() += 1e-4 * A.diagonal().mean();
+  const Eigen::VectorXd w = A.ldlt().solve(rhs);
+  double mad = 0;
+  for (auto& [f, p] : samples) mad += std::fabs(f.dot(w) - p);
+  mad /= double(samples.size());
+  auto wt = torch::zeros({1, C, 1, 1});
+  for (int c = 0; c < C; ++c) wt[0][c][0][0] = w[c];
+  net->regress->weight.copy_(wt);
+  net->regress->bias.fill_(w[C]);
+  net->train();
+  return mad;
+}
+
+FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const ContinuousOptions& opt, const FcnOptions& crops_opt,
+                               std::uint64_t seed, const fs::path& checkpoint, bool progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(net->regress->parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate));
+  groups.emplace_back(net->pretrained_parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate * opt.pretrained_factor));
+  torch::optim::Adam optim(groups, torch::optim::AdamOptions(opt.learning_rate));
+  FcnReport rep;
+  const std::string key = key_of({{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss}});
+  int start = 0;
+  if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
+    start = st.at("epoch").get<int>();
+    rep.train_loss = st.at("train_loss").get<std::vector<double>>();
+    rep.steps = st.at("steps").get<std::size_t>();
+  }
+  // Batch norm keeps the statistics of the pre-trained stages (eval mode; gradients still flow):
+  // the least-squares head was fitted on them, and small crop batches would only add noise.
+  net->eval();
+  for (int epoch = start; epoch < opt.epochs; ++epoch) {
+    if (opt.max_steps && rep.steps >= opt.max_steps) break;
+    const std::vector<Crop> crops = epoch_crops(train, crops_opt, derive_seed(seed, 600 + std::uint64_t(epoch)));
+    const std::vector<std::int64_t> order = shuffled(crops.size(), derive_seed(seed, 700 + std::uint64_t(epoch)));
+    std::unique_ptr<Progress> bar;
+    if (progress) bar = std::make_unique<Progress>("FCN (continuous) epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), crops.size());
+    double sum = 0;
+    std::size_t seen = 0;
+    for_batches(crops, order, crops_opt.batch, [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
+      if (opt.max_steps && rep.steps >= opt.max_steps) return;
+      const double count = valid.sum().item<double>();
+      if (count < 1) return;
+      optim.zero_grad();
+      const torch::Tensor d = (net->dense_psi(net->dense_logits(raw)) - psi) * valid;
+      const torch::Tensor loss = (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
+      loss.backward();
+      optim.step();
+      sum += loss.item<double>() * double(raw.size(0));
+      seen += std::size_t(raw.size(0));
+      ++rep.steps;
+      if (bar) bar->tick(std::size_t(raw.size(0)));
+    });
+    if (bar) bar->finish();
+    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
+    spdlog::info("FCN (continuous) epoch {}/{}: {} loss {:.4f}", epoch + 1, opt.epochs, opt.loss, rep.train_loss.back());
+    if (!checkpoint.empty())
+      save_checkpoint(checkpoint, *net, optim, {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}});
+  }
+  rep.seconds = seconds_since(t0);
+  return rep;
+}
+
+}  // namespace phasebench::fcn

@@ -1,0 +1,399 @@
+// FCN depth: the differentiable optics layer against simulate/'s PSFs and finite differences, the
+// in-graph imaging against brute force and simulate's mosaic, training that lowers the loss (patch
+// classifier and FCN), determinism, model files, and inference on hard inputs.
+#include <gtest/gtest.h>
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "phasebench/core/error.h"
+#include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
+#include "phasebench/core/npy.h"
+#include "phasebench/core/rng.h"
+#include "phasebench/methods/fcn/evaluate.h"
+#include "phasebench/methods/fcn/train.h"
+#include "phasebench/simulate/dataset.h"
+#include "phasebench/simulate/optics.h"
+#include "phasebench/simulate/sensor.h"
+
+namespace phasebench::fcn {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kShared = PHASEBENCH_SHARED_DATA;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("phasebench_fcn_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+double max_abs_diff(const torch::Tensor& a, const std::vector<double>& b) {
+  const torch::Tensor t = a.contiguous().to(torch::kFloat64);
+  double m = 0;
+  for (std::size_t i = 0; i < b.size(); ++i) m = std::max(m, std::fabs(t.data_ptr<double>()[i] - b[i]));
+  return m;
+}
+
+TEST(FcnOptics, HardEdgesReproduceSimulatePsfs) {
+  for (const char* cam : {"thesis-kowa", "clear", "thesis-3ring"}) {
+    const simulate::CameraConfig c = simulate::load_camera(cam);
+    const simulate::Optics optics(c);
+    if (!optics.radially_symmetric()) continue;
+    for (int size : {33, 65}) {
+      OpticsLayerOptions o;
+      o.kernel_px = size;
+      OpticsLayer layer(c, o);
+      const std::vector<double> psis = {-4, -0.7, 0, 3.3, 10};
+      const torch::Tensor k = layer->forward(torch::tensor(psis, torch::kFloat64), false);
+      for (std::size_t i = 0; i < psis.size(); ++i)
+        for (int ch = 0; ch < optics.channel_count(); ++ch) {
+          const simulate::Kernel ref = optics.channel_psf_raw(ch, psis[i], size);
+          EXPECT_LE(max_abs_diff(k[std::int64_t(i)][ch].flatten(), ref.v), 1e-5) << cam << " size " << size << " Psi " << psis[i];
+          // And to rounding, far inside the issue's 1e-5:
+          EXPECT_LE(max_abs_diff(k[std::int64_t(i)][ch].flatten(), ref.v), 1e-12);
+        }
+      // Normalised kernels sum to one.
+      const torch::Tensor kn = layer->forward(torch::tensor(psis, torch::kFloat64));
+      EXPECT_NEAR(kn.sum({2, 3}).min().item<double>(), 1.0, 1e-12);
+      EXPECT_NEAR(kn.sum({2, 3}).max().item<double>(), 1.0, 1e-12);
+    }
+  }
+}
+
+TEST(FcnOptics, SoftEdgesConvergeToHardAsTheWidthShrinks) {
+  // Hard edges integrated exactly (simulate) against logistic edges on panel nodes: the gap
+  // shrinks with the width (first order in the width: the logistic's odd part cancels).
+  const simulate::CameraConfig c = simulate::load_camera("thesis-kowa");
+  OpticsLayerOptions h;
+  h.kernel_px = 33;
+  OpticsLayer hard(c, h);
+  const torch::Tensor psi = torch::tensor(std::vector<double>{0, 6}, torch::kFloat64);
+  const torch::Tensor ref = hard->forward(psi);
+  double prev = 1e9;
+  for (double w : {0.02, 0.005, 0.001}) {
+    OpticsLayerOptions s = h;
+    s.edge_width = w;
+    s.panels = 100;
+    s.nodes_per_panel = 24;
+    OpticsLayer soft(c, s);
+    const double d = (soft->forward(psi) - ref).abs().max().item<double>();
+    EXPECT_LT(d, prev) << "width " << w;
+    prev = d;
+  }
+  EXPECT_LT(prev, 1e-3);  // of PSF values up to ~0.05
+}
+
+TEST(FcnOptics, GradientsMatchFiniteDifferences) {
+  const simulate::CameraConfig c = simulate::load_camera("thesis-kowa");
+  OpticsLayerOptions o;
+  o.kernel_px = 21;
+  o.edge_width = 0.02;
+  OpticsLayer layer(c, o);
+  const torch::Tensor psi = torch::tensor(std::vector<double>{-2, 4, 9}, torch::kFloat64);
+  const torch::Tensor wts = torch::rand({3, 3, 21, 21}, torch::TensorOptions().dtype(torch::kFloat64));
+  auto loss = [&] { return (layer->forward(psi) * wts).sum(); };
+  ASSERT_TRUE(layer->radii.requires_grad());
+  ASSERT_TRUE(layer->phases.requires_grad());
+  layer->zero_grad();
+  loss().backward();
+  const torch::Tensor gr = layer->radii.grad().clone(), gp = layer->phases.grad().clone();
+  torch::NoGradGuard ng;
+  const double h = 1e-6;
+  for (auto [param, grad, name] : {std::tuple{layer->radii, gr, "radius"}, std::tuple{layer->phases, gp, "phase"}})
+    for (std::int64_t i = 0; i < param.numel(); ++i) {
+      const double v = param[i].item<double>();
+      param[i] = v + h;
+      const double up = loss().item<double>();
+      param[i] = v - h;
+      const double dn = loss().item<double>();
+      param[i] = v;
+      const double fd = (up - dn) / (2 * h), ad = grad[i].item<double>();
+      EXPECT_NEAR(ad, fd, 1e-6 * std::max(1.0, std::fabs(fd))) << name << " " << i;
+    }
+  // The rim (radius 1) is not a learnable edge: no gradient there.
+  EXPECT_EQ(gr[gr.numel() - 1].item<double>(), 0.0);
+}
+
+TEST(FcnOptics, FftImagingEqualsDirectConvolution) {
+  torch::manual_seed(3);
+  const int P = 6, k = 5, S = P + k - 1 + 2;  // a margin beyond the minimum
+  const torch::Tensor ctx = torch::rand({2, 3, S, S});
+  const torch::Tensor ker = torch::rand({2, 3, k, k});
+  const torch::Tensor out = image_contexts(ctx, ker, P);
+  const int o = (S - P) / 2;
+  auto c = ctx.accessor<float, 4>();
+  auto kk = ker.accessor<float, 4>();
+  for (int b = 0; b < 2; ++b)
+    for (int ch = 0; ch < 3; ++ch)
+      for (int y = 0; y < P; ++y)
+        for (int x = 0; x < P; ++x) {
+          double s = 0;  // out(p) = sum_m k[m] x[p + half - m] (convolution)
+          for (int my = 0; my < k; ++my)
+            for (int mx = 0; mx < k; ++mx) s += kk[b][ch][my][mx] * c[b][ch][o + y + k / 2 - my][o + x + k / 2 - mx];
+          EXPECT_NEAR(out[b][ch][y][x].item<double>(), s, 1e-4);
+        }
+  EXPECT_THROW(image_contexts(ctx, ker, S), UsageError);
+}
+
+TEST(FcnOptics, BayerAndReadoutMatchSimulate) {
+  Rng rng(5);
+  Image rgb(6, 4, {"R", "G", "B"});
+  for (auto& v : rgb.data) v = float(rng.uniform());
+  torch::Tensor t = torch::from_blob(rgb.data.data(), {1, 3, 4, 6}, torch::kFloat32).clone();
+  for (auto cfa : {simulate::Cfa::RGGB, simulate::Cfa::GRBG, simulate::Cfa::GBRG, simulate::Cfa::BGGR}) {
+    const Image ref = simulate::mosaic(rgb, cfa);
+    const torch::Tensor m = bayer_mosaic(t, cfa);
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 6; ++x) EXPECT_FLOAT_EQ(m[0][0][y][x].item<float>(), ref.at(x, y));
+  }
+  torch::Generator g = at::detail::createCPUGenerator(1);
+  const torch::Tensor q = sensor_readout(torch::full({1, 1, 2, 2}, 0.31f), 0, 8, g);
+  EXPECT_NEAR(q[0][0][0][0].item<float>(), std::round(0.31 * 255) / 255, 1e-7);
+  const torch::Tensor n = sensor_readout(torch::full({1, 1, 200, 200}, 0.5f), 3, 8, g);
+  EXPECT_NEAR((n - 0.5).std().item<double>() * 255, std::sqrt(9 + 1.0 / 12), 0.1);  // AWGN + rounding
+}
+
+// A small patches set with clean contexts: two natural images, three classes.
+fs::path small_patches_set() {
+  static fs::path dir;
+  if (!dir.empty()) return dir;
+  dir = temp_dir("patches");
+  json spec = {{"kind", "patches"}, {"name", "fcn-test"}, {"camera", "thesis-kowa"},
+               {"sources", {(kShared / "natural").string()}},
+               {"patches_per_image", 12}, {"context_px", 16}, {"psi", {-4, 3, 10}}, {"train_fraction", 0.5}, {"seed", 3}};
+  simulate::build_dataset(simulate::parse_dataset_spec(spec), dir);
+  return dir;
+}
+
+NetSpec three_classes() {
+  NetSpec n;
+  n.widths = {8, 16, 16, 16};
+  n.class_psi = {-4, 3, 10};
+  return n;
+}
+
+TEST(FcnTrain, PatchesSetCarriesTheCleanContext) {
+  const fs::path d = small_patches_set();
+  const PatchContexts train = load_contexts(d, "train");
+  EXPECT_EQ(train.patch_px, 32);
+  EXPECT_EQ(train.contexts.size(2), 64);
+  EXPECT_GE(train.contexts.size(0), 40);
+  // The context's centre is the unrotated clean patch.
+  const NpyArray clean = read_npy(d / "patches" / "train_clean.npy");
+  const float* c0 = clean.as<float>();
+  for (int y = 0; y < 32; y += 7)
+    for (int x = 0; x < 32; x += 5) EXPECT_FLOAT_EQ(train.contexts[0][1][16 + y][16 + x].item<float>(), c0[(1 * 32 + y) * 32 + x]);
+}
+
+TEST(FcnTrain, ClassifierLossFallsAndIsDeterministic) {
+  const fs::path d = small_patches_set();
+  const PatchContexts train = load_contexts(d, "train"), test = load_contexts(d, "test");
+  const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+  auto run = [&](std::uint64_t seed, double edge_width, int epochs) {
+    torch::manual_seed(seed);
+    DepthNet net(three_classes());
+    OpticsLayerOptions o;
+    o.kernel_px = 33;
+    o.edge_width = edge_width;
+    o.learn_phases = edge_width > 0;
+    OpticsLayer optics(cam, o);
+    ClassifierOptions co;
+    co.batch = 8;
+    co.decay = 1;
+    co.learning_rate = 3e-3;
+    const ClassifierReport r = train_classifier(net, optics, train, test, co, cam.sensor.cfa, 3, seed, epochs, {}, false);
+    return std::tuple{r, net, optics};
+  };
+  auto [r1, net1, optics1] = run(7, 0, 12);
+  ASSERT_EQ(r1.train_loss.size(), 12u);
+  const auto& l = r1.train_loss;  // per-epoch losses are noisy on so few patches: compare means
+  EXPECT_LT((l[9] + l[10] + l[11]) / 3, 0.93 * (l[0] + l[1]) / 2);
+  EXPECT_GT(r1.test_top1.back(), 0.4);  // chance: 1/3
+  auto [r2, net2, optics2] = run(7, 0, 12);
+  EXPECT_EQ(r1.train_loss, r2.train_loss);
+  const auto p1 = net1->parameters(), p2 = net2->parameters();
+  for (std::size_t i = 0; i < p1.size(); ++i) EXPECT_TRUE(torch::equal(p1[i], p2[i]));
+  // With soft edges the mask learns too and stays a valid mask.
+  auto [r3, net3, optics3] = run(7, 0.02, 1);
+  const simulate::RingMask m = optics3->mask();
+  EXPECT_NE(m.phases_rad, cam.mask.phases_rad);
+  EXPECT_NE(m.radii[0], cam.mask.radii[0]);
+  EXPECT_EQ(m.radii.back(), 1.0);  // the rim stays
+  for (std::size_t i = 1; i < m.radii.size(); ++i) EXPECT_LT(m.radii[i - 1], m.radii[i]);
+}
+
+TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
+  const fs::path d = small_patches_set(), w = temp_dir("resume");
+  const PatchContexts train = load_contexts(d, "train", 8), test = load_contexts(d, "test", 8);
+  const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+  OpticsLayerOptions o;
+  o.kernel_px = 33;
+  ClassifierOptions co;
+  co.batch = 8;
+  auto fresh = [&] {
+    torch::manual_seed(1);
+    return std::pair{DepthNet(three_classes()), OpticsLayer(cam, o)};
+  };
+  auto [a, oa] = fresh();
+  const ClassifierReport ra = train_classifier(a, oa, train, test, co, cam.sensor.cfa, 3, 5, 3, {}, false);
+  auto [b, ob] = fresh();
+  train_classifier(b, ob, train, test, co, cam.sensor.cfa, 3, 5, 2, w / "c.pt", false);  // "killed" after 2 of 3
+  // The checkpoint's key holds the epoch count, so continue the 2-epoch run's file as a 3-epoch run:
+  // rename is not enough; run the 3-epoch schedule from a checkpoint of the same schedule instead.
+  auto [c, oc] = fresh();
+  ClassifierOptions stop2 = co;
+  stop2.max_steps = 2 * ((train.contexts.size(0) * 3 + 7) / 8);
+  train_classifier(c, oc, train, test, stop2, cam.sensor.cfa, 3, 5, 3, w / "d.pt", false);
+  auto [e, oe] = fresh();
+  const ClassifierReport re = train_classifier(e, oe, train, test, co, cam.sensor.cfa, 3, 5, 3, w / "d.pt", false);
+  EXPECT_EQ(re.resumed_from_epoch, 2);
+  EXPECT_EQ(re.train_loss, ra.train_loss);
+  const auto pa = a->parameters(), pe = e->parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pe[i]));
+  fs::remove_all(w);
+}
+
+// A tiny images set from a synthetic RGB-D scene in the render/ layout: a textured frame whose
+// depth steps through three Psi bands.
+fs::path small_images_set() {
+  static fs::path dir;
+  if (!dir.empty()) return dir;
+  const fs::path src = temp_dir("rgbd");
+  const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+  const simulate::Optics optics(cam);
+  const Image photo = read_image(kShared / "natural" / "astronaut.png");
+  for (int s = 0; s < 2; ++s) {
+    Image rgb(192, 96, {"R", "G", "B"}), z(192, 96, {"Z"});
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 192; ++x) {
+        for (int c = 0; c < 3; ++c) rgb.at(x, y, c) = photo.at(x + 100 * s, y + 200, c);
+        const double psi = x < 64 ? -4 : x < 128 ? 3 : 10;
+        z.at(x, y) = float(optics.depth_from_psi(psi));
+      }
+    fs::create_directories(src / ("scene" + std::to_string(s)));
+    write_image(src / ("scene" + std::to_string(s)) / "rgb.exr", rgb);
+    write_image(src / ("scene" + std::to_string(s)) / "depth.exr", z);
+  }
+  dir = temp_dir("images");
+  json spec = {{"kind", "images"}, {"name", "fcn-test-images"}, {"camera", "thesis-kowa"}, {"sources", {src.string()}},
+               {"train_fraction", 0.5}, {"seed", 2}};
+  simulate::build_dataset(simulate::parse_dataset_spec(spec), dir);
+  return dir;
+}
+
+TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
+  const fs::path d = small_images_set();
+  const ImageSet train = load_image_set(d, "train");
+  torch::manual_seed(2);
+  DepthNet net(three_classes());
+  FcnOptions fo;
+  fo.epochs = 6;
+  fo.batch = 4;
+  fo.crop_px = 64;
+  fo.crops_per_item = 8;
+  fo.learning_rate = 3e-3;
+  fo.decay = 1;
+  const FcnReport r = train_fcn_discrete(net, train, fo, 3, {}, false);
+  ASSERT_EQ(r.train_loss.size(), 6u);
+  EXPECT_LT(r.train_loss.back(), 0.8 * r.train_loss.front());
+  const double fit = fit_regression_head(net, train, 4);
+  EXPECT_TRUE(std::isfinite(fit));
+  ContinuousOptions co;
+  co.epochs = 4;
+  co.learning_rate = 1e-2;
+  const FcnReport rc = train_fcn_continuous(net, train, co, fo, 5, {}, false);
+  EXPECT_LT(0.5 * (rc.train_loss[4] + rc.train_loss[5]), rc.train_loss.front());
+  EXPECT_LT(rc.train_loss.front(), fit * 1.5);  // the L1 fine-tuning starts near the least-squares fit
+  // The evaluation runs end to end on the test frame and its numbers are consistent.
+  DepthModel m{net, simulate::load_camera("thesis-kowa"), true, {}};
+  const FcnEvaluation e = evaluate_fcn(m, d, "test");
+  EXPECT_EQ(e.pixels, std::size_t(192 * 96));
+  EXPECT_GE(e.confusion.within(1), e.confusion.top1());
+  EXPECT_GE(e.mad_continuous, 0);
+  EXPECT_EQ(e.confusion.total(), e.pixels);
+}
+
+TEST(FcnModel, SaveLoadRoundTripAndCorruptWeights) {
+  const fs::path w = temp_dir("model");
+  torch::manual_seed(4);
+  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), false, {{"note", "test"}}};
+  save_model(m, w);
+  DepthModel l = load_model(w);
+  const auto a = m.net->parameters(), b = l.net->parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(torch::equal(a[i], b[i]));
+  EXPECT_EQ(l.camera.mask.radii, m.camera.mask.radii);
+  EXPECT_THROW(estimate_depth(l, Image(32, 32, 1, 0.5f), Output::Continuous), UsageError);  // no trained head
+  {
+    std::fstream f(w / "model.pt", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  EXPECT_THROW(load_model(w), UsageError);
+  EXPECT_THROW(load_model(w / "missing"), UsageError);
+  fs::remove_all(w);
+}
+
+TEST(FcnModel, HardInputsGiveFiniteBoundedOutput) {
+  torch::manual_seed(5);
+  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), true, {}};
+  {
+    torch::NoGradGuard ng;
+    m.net->regress->weight.fill_(100.0f);  // an extreme head: the output must still stay bounded
+  }
+  Rng rng(1);
+  std::vector<Image> inputs = {Image(1, 1, 1, 0.5f), Image(3, 5, 1, 0.2f), Image(17, 33, 1, 0.f), Image(40, 24, 1, 1.f),
+                               Image(1920 / 8, 1080 / 8, 1, 0.f)};
+  for (auto& v : inputs.back().data) v = float(rng.uniform());
+  Image nan(20, 20, 1, 0.3f);
+  nan.data[5] = std::numeric_limits<float>::quiet_NaN();
+  nan.data[7] = std::numeric_limits<float>::infinity();
+  inputs.push_back(nan);
+  for (const Image& in : inputs)
+    for (Output o : {Output::Discrete, Output::Continuous}) {
+      const DepthEstimate e = estimate_depth(m, in, o);
+      ASSERT_EQ(e.psi.width, in.width);
+      ASSERT_EQ(e.psi.height, in.height);
+      for (float v : e.psi.data) {
+        ASSERT_TRUE(std::isfinite(v));
+        ASSERT_GE(v, -4.5f);
+        ASSERT_LE(v, 10.5f);
+      }
+      for (float v : e.confidence.data) ASSERT_TRUE(v >= 0 && v <= 1);
+    }
+  EXPECT_THROW(estimate_depth(m, Image(4, 4, {"R", "G", "B"}), Output::Discrete), UsageError);
+}
+
+TEST(FcnSpec, BadFieldsAreNamed) {
+  json ok = {{"name", "x"}, {"patches", {{"dir", "p"}}}, {"fcn_stages", false}};
+  EXPECT_NO_THROW(parse_fcn_train_spec(ok));
+  auto msg = [&](json j) {
+    try {
+      parse_fcn_train_spec(j);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  json a = ok;
+  a["optics"] = {{"kernel_px", 64}};
+  EXPECT_NE(msg(a).find("optics.kernel_px"), std::string::npos);
+  json b = ok;
+  b["network"] = {{"widths", {8, 8}}};
+  EXPECT_NE(msg(b).find("network.widths"), std::string::npos);
+  json c = ok;
+  c["fcn_stages"] = true;
+  EXPECT_NE(msg(c).find("images_spec"), std::string::npos);
+  json d = ok;
+  d["classifer"] = json::object();
+  EXPECT_NE(msg(d).find("classifer"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace phasebench::fcn
