@@ -169,6 +169,8 @@ TEST(Harness, HardSuiteAndExternalMethodAreScoredWithoutNan) {
   j["datasets"][0]["dir"] = (out / "data").string();
   j["datasets"][0]["spec"] = (src / "configs/datasets/hard.json").string();
   j["samples"] = 1;
+  // The learned-mask FCN cannot read thesis-kowa raws: skipped and listed, not scored as garbage.
+  j["methods"].push_back({{"method", "fcn"}, {"id", "fcn-learned-mask"}, {"model", "default"}});
   const RunSummary s = run_suite(parse_suite(j), out / "run");
   EXPECT_EQ(s.non_finite_outputs, 0u);
   EXPECT_GE(s.items_scored, 6u * 12u);
@@ -176,11 +178,17 @@ TEST(Harness, HardSuiteAndExternalMethodAreScoredWithoutNan) {
   EXPECT_EQ(lb["schema"], kLeaderboardSchema);
   EXPECT_TRUE(lb["provenance"].contains("commit"));
   EXPECT_TRUE(lb["provenance"]["machine"].contains("cpu"));
+  ASSERT_EQ(lb["skipped"].size(), 1u);
+  EXPECT_EQ(lb["skipped"][0]["method"], "fcn-learned-mask");
+  bool fcn_scored = false;
   for (const auto& e : lb["entries"]) {
+    EXPECT_NE(e["method"], "fcn-learned-mask");
+    if (e["method"] == "fcn-fixed-mask") fcn_scored = e["failed_items"].get<int>() == 0;
     for (const auto& err : e["errors"]) EXPECT_EQ(err.get<std::string>().rfind("hard-tiny-", 0), 0u) << err;
     EXPECT_LE(e["failed_items"].get<int>(), 3) << e["method"];
     EXPECT_EQ(e["non_finite_outputs"].get<int>(), 0) << e["method"];
   }
+  EXPECT_TRUE(fcn_scored);  // every hard case, tiny ones included
   for (const char* f : {"leaderboard.md", "report.html", "results.jsonl"}) EXPECT_TRUE(fs::exists(out / "run" / f)) << f;
 
   json ext = {{"name", "external"},

@@ -319,6 +319,29 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_EQ(e.confusion.total(), e.pixels);
 }
 
+TEST(FcnModel, ExposureNormalisationIsTheClippedBoxMean) {
+  // scores() divides by the running-sum box mean; compare with avg_pool (count_include_pad false).
+  torch::manual_seed(8);
+  DepthNet net(three_classes());
+  net->eval();
+  const torch::Tensor x = torch::rand({1, 1, 40, 37}) * 0.8 + 0.1;
+  namespace F = torch::nn::functional;
+  const torch::Tensor ref = F::avg_pool2d(x, F::AvgPool2dFuncOptions(31).stride(1).padding(15).count_include_pad(false));
+  torch::NoGradGuard ng;
+  const torch::Tensor a = net->head(net->body->forward(x / (ref + 0.02) - 1)), b = net->scores(x);
+  EXPECT_LT((a - b).abs().max().item<double>(), 1e-4);
+}
+
+TEST(FcnModel, UpsamplingIsAlignedWithTheScoreCells) {
+  // A map that is linear in the cell index n becomes 16 n + 0.5 -> n at full resolution.
+  const torch::Tensor cells = torch::arange(6, torch::kFloat32).reshape({1, 1, 1, 6}).expand({1, 1, 4, 6}).contiguous();
+  const torch::Tensor up = upsample16(cells, 64, 96);
+  for (int n = 1; n < 5; ++n) {
+    const double at = 0.5 * (up[0][0][20][16 * n].item<double>() + up[0][0][20][16 * n + 1].item<double>());
+    EXPECT_NEAR(at, n, 1e-5) << n;
+  }
+}
+
 TEST(FcnModel, SaveLoadRoundTripAndCorruptWeights) {
   const fs::path w = temp_dir("model");
   torch::manual_seed(4);

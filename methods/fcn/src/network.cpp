@@ -48,21 +48,6 @@ DepthNetImpl::DepthNetImpl(NetSpec spec) : spec_(std::move(spec)) {
   body = register_module("body", b);
   const int C = spec_.classes();
   head = register_module("head", nn::Conv2d(nn::Conv2dOptions(w[3], C, 3).padding(1)));
-  // x16 per class: kernel 32, stride 16, padding 8 is bilinear interpolation when initialised so.
-  up = register_module("up", nn::ConvTranspose2d(nn::ConvTranspose2dOptions(C, C, 2 * kStride).stride(kStride).padding(kStride / 2).groups(C).bias(false)));
-  {
-    torch::NoGradGuard ng;
-    const int K = 2 * kStride;
-    auto wt = torch::zeros({C, 1, K, K});
-    auto a = wt.accessor<float, 4>();
-    const double centre = (K - 1) / 2.0;
-    for (int y = 0; y < K; ++y)
-      for (int x = 0; x < K; ++x) {
-        const float v = float((1 - std::fabs(y - centre) / kStride) * (1 - std::fabs(x - centre) / kStride));
-        for (int c = 0; c < C; ++c) a[c][0][y][x] = v;
-      }
-    up->weight.copy_(wt);
-  }
   regress = register_module("regress", nn::Conv2d(nn::Conv2dOptions(C, 1, 1)));
   {
     torch::NoGradGuard ng;  // start as the expected Psi under the class probabilities; refitted later
@@ -71,25 +56,63 @@ DepthNetImpl::DepthNetImpl(NetSpec spec) : spec_(std::move(spec)) {
   }
 }
 
+torch::Tensor upsample16(const torch::Tensor& t, std::int64_t H, std::int64_t W) {
+  // Score cell n is centred on input pixel 16 n + 0.5 (each stride-2 block centres output k on input
+  // 2k, the raw block on 2k + 0.5). Bilinear x16 (align_corners false) puts it at 16 n + 7.5, so the
+  // map is padded by one cell and the result read from offset 23: cell n lands on 16 n + 0.5.
+  namespace F = torch::nn::functional;
+  const torch::Tensor p = F::pad(t, F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReplicate));
+  const torch::Tensor u = F::interpolate(p, F::InterpolateFuncOptions()
+                                                .size(std::vector<std::int64_t>{p.size(2) * kStride, p.size(3) * kStride})
+                                                .mode(torch::kBilinear)
+                                                .align_corners(false));
+  return u.slice(2, 23, 23 + H).slice(3, 23, 23 + W);
+}
+
+namespace {
+// Mean over the window [i - r, i + r] clipped to the image, along one dimension, by a running sum
+// (O(1) per pixel; a pooling kernel is O(r) and dominated full-HD inference).
+torch::Tensor box_mean_1d(const torch::Tensor& x, std::int64_t dim, std::int64_t r) {
+  const std::int64_t n = x.size(dim);
+  std::vector<std::int64_t> lo(n), hi(n);
+  std::vector<float> inv(n);
+  for (std::int64_t i = 0; i < n; ++i) {
+    lo[i] = std::max<std::int64_t>(0, i - r);
+    hi[i] = std::min<std::int64_t>(n, i + r + 1);
+    inv[i] = 1.0f / float(hi[i] - lo[i]);
+  }
+  std::vector<std::int64_t> shape(std::size_t(x.dim()), 1);
+  shape[std::size_t(dim)] = n;
+  // Running sum in double: 1920 terms of 8-bit data stay exact enough for a mean, and cheap.
+  const torch::Tensor xs = x.to(torch::kFloat64);
+  std::vector<std::int64_t> pad_shape(xs.sizes().begin(), xs.sizes().end());
+  pad_shape[std::size_t(dim)] = 1;
+  const torch::Tensor cs = torch::cat({torch::zeros(pad_shape, xs.options()), xs.cumsum(dim)}, dim);
+  const torch::Tensor sum = cs.index_select(dim, torch::tensor(hi)) - cs.index_select(dim, torch::tensor(lo));
+  return (sum.to(torch::kFloat32) * torch::tensor(inv).reshape(shape));
+}
+}  // namespace
+
 torch::Tensor DepthNetImpl::scores(const torch::Tensor& raw) {
   // Exposure normalisation: the blur cue is relative contrast between colours, not brightness, so
-  // each pixel is divided by the mean of the mosaic around it (a 31x31 box, about the classifier's
-  // patch; separable, exact also at the borders since every row of a clipped box has the same count).
-  namespace F = torch::nn::functional;
-  const torch::Tensor mx = F::avg_pool2d(raw, F::AvgPool2dFuncOptions({1, 31}).stride(1).padding({0, 15}).count_include_pad(false));
-  const torch::Tensor mean = F::avg_pool2d(mx, F::AvgPool2dFuncOptions({31, 1}).stride(1).padding({15, 0}).count_include_pad(false));
+  // each pixel is divided by the mean of the mosaic over the 31x31 box around it (about the
+  // classifier's patch; clipped at the borders), minus one.
+  const torch::Tensor mean = box_mean_1d(box_mean_1d(raw, 3, 15), 2, 15);
   return head(body->forward(raw / (mean + 0.02) - 1));
 }
+
 torch::Tensor DepthNetImpl::patch_logits(const torch::Tensor& raw) { return scores(raw).mean({2, 3}); }
-torch::Tensor DepthNetImpl::dense_logits(const torch::Tensor& raw) { return up(scores(raw)); }
-// On the class probabilities: their Psi-weighted sum (the start) is already an estimate, and a linear
-// map of probabilities stays bounded where a map of raw scores would not.
-torch::Tensor DepthNetImpl::dense_psi(const torch::Tensor& logits) { return regress(torch::softmax(logits, 1)); }
+torch::Tensor DepthNetImpl::low_probs(const torch::Tensor& raw) { return torch::softmax(scores(raw), 1); }
+torch::Tensor DepthNetImpl::dense_probs(const torch::Tensor& raw) { return upsample16(low_probs(raw), raw.size(2), raw.size(3)); }
+torch::Tensor DepthNetImpl::dense_psi(const torch::Tensor& raw) {
+  // The 1x1 regression on the class probabilities commutes with the (shared, linear) upsampling, so
+  // it runs at stride 16 and only one channel is interpolated.
+  return upsample16(regress(low_probs(raw)), raw.size(2), raw.size(3));
+}
 
 std::vector<torch::Tensor> DepthNetImpl::pretrained_parameters() {
   std::vector<torch::Tensor> p = body->parameters();
   for (auto& t : head->parameters()) p.push_back(t);
-  for (auto& t : up->parameters()) p.push_back(t);
   return p;
 }
 
@@ -158,15 +181,20 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   torch::NoGradGuard ng;
   m.net->eval();
   const torch::Tensor x = raw_tensor(raw);
-  const torch::Tensor logits = m.net->dense_logits(x);
-  const torch::Tensor prob = torch::softmax(logits, 1);
-  const auto [conf, cls] = prob.max(1);
-  torch::Tensor psi;
+  const torch::Tensor low = m.net->low_probs(x);  // [1, C, H/16, W/16]
+  const std::int64_t H = x.size(2), W = x.size(3);
+  torch::Tensor psi, conf;
   if (out == Output::Continuous) {
-    psi = m.net->dense_psi(logits).squeeze(1);
+    // Psi and the confidence (the winning class's probability) at stride 16, then interpolated.
+    psi = upsample16(m.net->regress(low), H, W)[0][0];
+    conf = upsample16(std::get<0>(low.max(1, true)), H, W)[0][0];
   } else {
+    // The arg max of the interpolated probabilities, over a contiguous last dimension (fast on CPUs).
+    const torch::Tensor prob = upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous();
+    const auto [c, cls] = prob.max(-1);
     const auto& cp = m.net->spec().class_psi;
-    psi = torch::tensor(cp, torch::kFloat64).to(torch::kFloat32).index({cls});
+    psi = torch::tensor(cp, torch::kFloat64).to(torch::kFloat32).index({cls[0]});
+    conf = c[0];
   }
   // Bounded output whatever the input: the regression may not leave the trained range by much.
   const auto& cp = m.net->spec().class_psi;
@@ -174,8 +202,8 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   DepthEstimate e;
   e.psi = Image(raw.width, raw.height, {"Psi"});
   e.confidence = Image(raw.width, raw.height, {"confidence"});
-  const torch::Tensor ps = psi[0].slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
-  const torch::Tensor cs = conf[0].slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
+  const torch::Tensor ps = psi.slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
+  const torch::Tensor cs = conf.slice(0, 0, raw.height).slice(1, 0, raw.width).contiguous();
   std::copy(ps.data_ptr<float>(), ps.data_ptr<float>() + ps.numel(), e.psi.data.begin());
   std::copy(cs.data_ptr<float>(), cs.data_ptr<float>() + cs.numel(), e.confidence.data.begin());
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

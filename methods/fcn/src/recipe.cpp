@@ -155,7 +155,12 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
     plot_losses(out / "fcn_loss.svg", "FCN: training loss per epoch", {{"discrete (cross entropy)", f1.train_loss}, {"continuous (" + spec.continuous.loss + ")", f2.train_loss}});
   }
   training["patches_set"] = {{"dir", spec.patches.dir.string()}, {"manifest_sha256", sha256_file(spec.patches.dir / "manifest.json")}};
-  training["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Training time over all runs of this spec (resumes included), and this invocation's wall time.
+  double stage_seconds = training["classifier"]["seconds"].get<double>();
+  for (const char* k : {"fcn", "continuous"})
+    if (training.contains(k)) stage_seconds += training[k]["seconds"].get<double>();
+  training["training_seconds"] = stage_seconds;
+  training["seconds_this_run"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   training["threads"] = torch::get_num_threads();
   model.provenance = training;
   save_model(model, out);

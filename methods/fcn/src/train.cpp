@@ -78,7 +78,11 @@ json load_checkpoint(const fs::path& path, const std::string& key, torch::nn::Mo
   in.load_from(path.string());
   net.load(in);
   in.read("optimizer", oin);
-  optim.load(oin);
+  try {
+    optim.load(oin);
+  } catch (const c10::Error&) {  // an older network layout: the weights fit, the moments do not
+    spdlog::warn("checkpoint {}: optimizer state does not fit this network; continuing with fresh moments", path.string());
+  }
   if (optics) {
     torch::serialize::InputArchive mo;
     in.read("optics", mo);
@@ -291,6 +295,7 @@ ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const Patc
     rep.test_top1 = st.at("test_top1").get<std::vector<double>>();
     rep.mask_history = st.at("mask_history").get<std::vector<json>>();
     rep.steps = st.at("steps").get<std::size_t>();
+    rep.seconds = st.value("seconds", 0.0);  // time spent before the resume
     rep.resumed_from_epoch = start;
     spdlog::info("classifier: resuming after epoch {} from {}", start, checkpoint.string());
   }
@@ -344,10 +349,10 @@ ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const Patc
     if (!checkpoint.empty())
       save_checkpoint(checkpoint, *net, optim,
                       {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"test_top1", rep.test_top1},
-                       {"mask_history", rep.mask_history}, {"steps", rep.steps}},
+                       {"mask_history", rep.mask_history}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}},
                       learn ? optics.ptr().get() : nullptr);
   }
-  rep.seconds = seconds_since(t0);
+  rep.seconds += seconds_since(t0);
   return rep;
 }
 
@@ -422,12 +427,13 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
   torch::optim::Adam optim(net->pretrained_parameters(), torch::optim::AdamOptions(opt.learning_rate));
   FcnReport rep;
   const std::string key = key_of({{"stage", "fcn"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"n", train.raw.size()},
-                                  {"balance", opt.balance_classes}, {"decay", opt.decay}});
+                                  {"balance", opt.balance_classes}, {"decay", opt.decay}, {"head", "softmax-then-bilinear"}});
   int start = 0;
   if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
     start = st.at("epoch").get<int>();
     rep.train_loss = st.at("train_loss").get<std::vector<double>>();
     rep.steps = st.at("steps").get<std::size_t>();
+    rep.seconds = st.value("seconds", 0.0);  // time spent before the resume
   }
   const auto& cp = net->spec().class_psi;
   // Class weights 1 / sqrt(frequency) (normalised to mean 1): rendered scenes put a quarter of their
@@ -458,8 +464,10 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
       const torch::Tensor target = class_targets(psi, valid, cp).squeeze(1);
       if ((target >= 0).sum().item<std::int64_t>() == 0) return;
       optim.zero_grad();
-      const torch::Tensor loss = torch::nn::functional::cross_entropy(
-          net->dense_logits(raw), target, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-100).weight(class_weight));
+      // Cross entropy of the interpolated probabilities (what inference reads).
+      const torch::Tensor logp = torch::log(net->dense_probs(raw).clamp_min(1e-8));
+      const torch::Tensor loss = torch::nn::functional::nll_loss(
+          logp, target, torch::nn::functional::NLLLossFuncOptions().ignore_index(-100).weight(class_weight));
       loss.backward();
       optim.step();
       sum += loss.item<double>() * double(raw.size(0));
@@ -471,9 +479,10 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
     rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
     spdlog::info("FCN (discrete) epoch {}/{}: loss {:.4f}", epoch + 1, opt.epochs, rep.train_loss.back());
     if (!checkpoint.empty())
-      save_checkpoint(checkpoint, *net, optim, {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}});
+      save_checkpoint(checkpoint, *net, optim,
+                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
   }
-  rep.seconds = seconds_since(t0);
+  rep.seconds += seconds_since(t0);
   return rep;
 }
 
@@ -490,8 +499,7 @@ double fit_regression_head(DepthNet& net, const ImageSet& train, std::uint64_t s
   for (std::size_t i = 0; i < train.raw.size(); ++i) {
     const std::int64_t H = train.raw[i].size(2) / kStride * kStride, W = train.raw[i].size(3) / kStride * kStride;
     if (H < kStride || W < kStride) continue;
-    const torch::Tensor logits =
-        torch::softmax(net->dense_logits(train.raw[i].slice(2, 0, H).slice(3, 0, W)), 1).to(torch::kFloat64).contiguous();
+    const torch::Tensor logits = net->dense_probs(train.raw[i].slice(2, 0, H).slice(3, 0, W)).to(torch::kFloat64).contiguous();
     const torch::Tensor psi = train.psi[i].slice(2, 0, H).slice(3, 0, W).to(torch::kFloat64).contiguous();
     const torch::Tensor val = train.valid[i].slice(2, 0, H).slice(3, 0, W).contiguous();
     auto la = logits.accessor<double, 4>();
@@ -530,12 +538,14 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
   groups.emplace_back(net->pretrained_parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate * opt.pretrained_factor));
   torch::optim::Adam optim(groups, torch::optim::AdamOptions(opt.learning_rate));
   FcnReport rep;
-  const std::string key = key_of({{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss}});
+  const std::string key = key_of({{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss},
+                                  {"head", "softmax-then-bilinear"}});
   int start = 0;
   if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
     start = st.at("epoch").get<int>();
     rep.train_loss = st.at("train_loss").get<std::vector<double>>();
     rep.steps = st.at("steps").get<std::size_t>();
+    rep.seconds = st.value("seconds", 0.0);  // time spent before the resume
   }
   // Batch norm keeps the statistics of the pre-trained stages (eval mode; gradients still flow):
   // the least-squares head was fitted on them, and small crop batches would only add noise.
@@ -553,7 +563,7 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
       const double count = valid.sum().item<double>();
       if (count < 1) return;
       optim.zero_grad();
-      const torch::Tensor d = (net->dense_psi(net->dense_logits(raw)) - psi) * valid;
+      const torch::Tensor d = (net->dense_psi(raw) - psi) * valid;
       const torch::Tensor loss = (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
       loss.backward();
       optim.step();
@@ -566,9 +576,10 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
     rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
     spdlog::info("FCN (continuous) epoch {}/{}: {} loss {:.4f}", epoch + 1, opt.epochs, opt.loss, rep.train_loss.back());
     if (!checkpoint.empty())
-      save_checkpoint(checkpoint, *net, optim, {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}});
+      save_checkpoint(checkpoint, *net, optim,
+                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
   }
-  rep.seconds = seconds_since(t0);
+  rep.seconds += seconds_since(t0);
   return rep;
 }
 

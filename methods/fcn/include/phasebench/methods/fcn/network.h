@@ -3,9 +3,11 @@
 // patch: CONV-BN-ReLU blocks with stride 2 instead of pooling, the first convolution on the raw
 // mosaic itself (4x4, stride 2, so every output sees the CFA at the same phase), then a 3x3
 // convolution to one score per Psi class on the 2x2 map, averaged. Run fully convolutionally on a
-// whole frame the same layers give scores at stride 16; a learnable transposed convolution
-// (bilinear at the start) brings them to full resolution (FCN, Fig. 49), and a 1x1 convolution
-// regresses continuous Psi from the class probabilities (softmax of the scores; Sec. 5.4.3).
+// whole frame the same layers give scores at stride 16; their class probabilities are brought to
+// full resolution by a fixed bilinear x16 transposed convolution (as in the FCN paper; Fig. 49), and
+// a 1x1 convolution regresses continuous Psi from the probabilities (Sec. 5.4.3). Softmax and the
+// regression run at stride 16: interpolating 15 probability maps, or one Psi map, is what full
+// resolution costs (full-HD speed).
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
@@ -23,21 +25,23 @@ struct NetSpec {
   static NetSpec from_json(const nlohmann::json& j);  // validated, names the field
 };
 constexpr int kStride = 16;  // the score map's stride; whole-frame inputs are padded to multiples
+// Bilinear x16 of a stride-16 map [B,C,h,w] to [B,C,H,W], aligned with the score cells' centres.
+torch::Tensor upsample16(const torch::Tensor& t, std::int64_t H, std::int64_t W);
 
 class DepthNetImpl : public torch::nn::Module {
  public:
   explicit DepthNetImpl(NetSpec spec);
   torch::Tensor scores(const torch::Tensor& raw);        // [B,1,H,W] -> [B,C,H/16,W/16]
   torch::Tensor patch_logits(const torch::Tensor& raw);  // [B,1,32,32] -> [B,C]
-  torch::Tensor dense_logits(const torch::Tensor& raw);  // [B,1,H,W] -> [B,C,H,W]
-  torch::Tensor dense_psi(const torch::Tensor& logits);  // [B,C,H,W] scores -> [B,1,H,W] Psi (via softmax)
-  // Parameters of the inner classifier and the upsampling (pre-trained before the regression).
+  torch::Tensor low_probs(const torch::Tensor& raw);     // softmax of the scores, stride 16
+  torch::Tensor dense_probs(const torch::Tensor& raw);   // [B,C,H,W]: low_probs interpolated (upsample16)
+  torch::Tensor dense_psi(const torch::Tensor& raw);     // [B,1,H,W]: the regression, interpolated
+  // Parameters of the inner classifier (pre-trained before the regression).
   std::vector<torch::Tensor> pretrained_parameters();
   const NetSpec& spec() const { return spec_; }
 
   torch::nn::Sequential body{nullptr};
   torch::nn::Conv2d head{nullptr}, regress{nullptr};
-  torch::nn::ConvTranspose2d up{nullptr};
 
  private:
   NetSpec spec_;
