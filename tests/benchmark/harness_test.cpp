@@ -189,6 +189,23 @@ TEST(Harness, HardSuiteAndExternalMethodAreScoredWithoutNan) {
     EXPECT_EQ(e["non_finite_outputs"].get<int>(), 0) << e["method"];
   }
   EXPECT_TRUE(fcn_scored);  // every hard case, tiny ones included
+  // Depth entries carry a confusion matrix (15 x 15 for thesis-kowa) and its picture is in the report.
+  int with_confusion = 0;
+  for (const auto& e : lb["entries"]) {
+    if (e["task"] != "depth") continue;
+    ASSERT_TRUE(e.contains("confusion")) << e["method"];
+    const auto& rows = e["confusion"]["rows_true_columns_estimated"];
+    EXPECT_EQ(rows.size(), 15u);
+    EXPECT_EQ(e["confusion"]["psi_first_class"], -4);
+    std::uint64_t total = 0;
+    for (const auto& r : rows)
+      for (const auto& v : r) total += v.get<std::uint64_t>();
+    EXPECT_GT(total, 0u);
+    EXPECT_TRUE(fs::exists(out / "run" / "confusion" / (e["dataset"].get<std::string>() + "_" + e["method"].get<std::string>() + ".png")));
+    ++with_confusion;
+  }
+  EXPECT_GE(with_confusion, 3);
+  EXPECT_NE(read_text_file(out / "run" / "report.html").find("src=\"confusion/"), std::string::npos);
   for (const char* f : {"leaderboard.md", "report.html", "results.jsonl"}) EXPECT_TRUE(fs::exists(out / "run" / f)) << f;
 
   json ext = {{"name", "external"},

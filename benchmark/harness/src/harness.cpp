@@ -232,6 +232,9 @@ struct Entry {
   double setup_seconds = 0, peak_rss_mb = 0;
   std::size_t failed = 0, non_finite = 0;
   std::vector<std::string> errors;
+  // Depth: pixel counts by (true, estimated) integer Psi class over the camera's range (Fig. 50).
+  int class_lo = 0, classes = 0;
+  std::vector<std::uint64_t> confusion;
 };
 
 json aggregate(const std::vector<double>& v, std::uint64_t seed) {
@@ -257,6 +260,7 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
   const auto t_start = std::chrono::steady_clock::now();
   fs::create_directories(out / "samples");
   fs::create_directories(out / "scratch");
+  fs::remove_all(out / "confusion");  // no stale pictures from an earlier run into this report
   const json prov = provenance();
   RunSummary summary;
   std::vector<Entry> entries;
@@ -290,6 +294,11 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
       e.dataset = ds;
       e.method = method->id();
       e.task = method->task();
+      if (e.task == Task::Depth) {
+        e.class_lo = int(std::ceil(cam.psi_min));
+        e.classes = std::max(1, int(std::floor(cam.psi_max)) - e.class_lo + 1);
+        e.confusion.assign(std::size_t(e.classes) * std::size_t(e.classes), 0);
+      }
       e.description = method->describe();
       const auto t0 = std::chrono::steady_clock::now();
       try {
@@ -369,6 +378,10 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
               pm1 += std::labs(a - b) <= 1;
               e.bins.sum[int(b)] += std::abs(o.psi.data[k] - t.psi.data[k]);
               e.bins.count[int(b)] += 1;
+              if (e.classes > 0) {
+                const long tc = std::clamp<long>(b - e.class_lo, 0, e.classes - 1), pc = std::clamp<long>(a - e.class_lo, 0, e.classes - 1);
+                ++e.confusion[std::size_t(tc) * std::size_t(e.classes) + std::size_t(pc)];
+              }
             }
             const Image tm = mask ? both(tex, *mask) : tex, fm = mask ? both(flat, *mask) : flat;
             e.metric["mad_psi"].push_back(pe.count ? pe.mad : NAN);
@@ -398,6 +411,21 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
       progress.finish();
       e.peak_rss_mb = peak_rss_mb();
       summary.non_finite_outputs += e.non_finite;
+      if (e.task == Task::Depth && e.classes > 1) {
+        // Row-normalised confusion picture, 12 px per cell (rows: true Psi, columns: estimated).
+        Image cm(e.classes * 12, e.classes * 12, {"v"});
+        for (int t = 0; t < e.classes; ++t) {
+          std::uint64_t row = 0;
+          for (int q = 0; q < e.classes; ++q) row += e.confusion[std::size_t(t) * e.classes + q];
+          for (int q = 0; q < e.classes; ++q) {
+            const float v = row ? float(double(e.confusion[std::size_t(t) * e.classes + q]) / double(row)) : 0.f;
+            for (int y = 0; y < 12; ++y)
+              for (int x = 0; x < 12; ++x) cm.at(q * 12 + x, t * 12 + y) = v;
+          }
+        }
+        fs::create_directories(out / "confusion");
+        write_image(out / "confusion" / (ds + "_" + e.method + ".png"), reports::false_colour(cm, 0, 1, 10));
+      }
       entries.push_back(std::move(e));
     }
     // Sample pictures: truth and each method's output for the first items.
@@ -454,6 +482,12 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
              {"metrics", m}, {"by_psi", b}, {"seconds_per_megapixel", aggregate(e.seconds_per_mpix, suite.seed)},
              {"setup_seconds", e.setup_seconds}, {"peak_rss_mb_process", e.peak_rss_mb}, {"failed_items", e.failed},
              {"non_finite_outputs", e.non_finite}, {"errors", e.errors}};
+    if (e.classes > 0) {
+      json cm_rows = json::array();
+      for (int t = 0; t < e.classes; ++t)
+        cm_rows.push_back(std::vector<std::uint64_t>(e.confusion.begin() + t * e.classes, e.confusion.begin() + (t + 1) * e.classes));
+      ej[i]["confusion"] = {{"psi_first_class", e.class_lo}, {"rows_true_columns_estimated", cm_rows}};
+    }
   }
   for (auto& [key, idx] : groups) {
     auto by_err = idx, by_time = idx;
@@ -602,6 +636,14 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
   if (in_table) html << "</table>\n";
   html << "<h2>Plots</h2>\n";
   for (const auto& f : figures) html << "<div><img class=\"plot\" src=\"" << f << "\" alt=\"" << f << "\"></div>\n";
+  if (fs::exists(out / "confusion")) {
+    html << "<h2>Confusion matrices (rows: true Ψ class, columns: estimated; each row sums to 1; cf. Fig. 50)</h2>\n";
+    std::vector<fs::path> cms;
+    for (const auto& f : fs::directory_iterator(out / "confusion")) cms.push_back(f.path().filename());
+    std::sort(cms.begin(), cms.end());
+    for (const auto& f : cms)
+      html << "<div style=\"display:inline-block;margin:6px\"><p>" << f.stem().string() << "</p><img src=\"confusion/" << f.string() << "\"></div>\n";
+  }
   html << "<h2>Samples (truth first, then each method)</h2>\n";
   for (const auto& f : fs::directory_iterator(out / "samples"))
     html << "<div><p>" << f.path().filename().string() << "</p><img src=\"samples/" << f.path().filename().string() << "\"></div>\n";
