@@ -68,11 +68,11 @@ void BM_FcnStage(benchmark::State& st) {
     if (stage == 0) r = m.net->scores(x);                                    // normalisation + body + head
     if (stage == 1) r = m.net->body->forward(x);                             // the convolutions alone
     if (stage == 2) r = fcn::upsample16(m.net->regress(low), H, W);         // continuous: one map x16
-    if (stage == 4) r = m.net->body->forward(x / (x + 0.02) - 1);          // the convolutions on normalised data
+    if (stage == 4) r = m.net->body->forward(x / (x + 0.02) - 1);          // the convolutions on a small, zero-centred input
     if (stage == 3) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // discrete
     benchmark::DoNotOptimize(r.data_ptr());
   }
-  st.SetLabel(std::vector<std::string>{"scores", "body", "psi x16", "15 maps x16 + arg max", "body on normalised input"}[std::size_t(stage)]);
+  st.SetLabel(std::vector<std::string>{"scores", "body", "psi x16", "15 maps x16 + arg max", "body on a zero-centred input"}[std::size_t(stage)]);
 }
 BENCHMARK(BM_FcnStage)->ArgsProduct({{0, 1, 4}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 }  // namespace

@@ -242,10 +242,8 @@ TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
   };
   auto [a, oa] = fresh();
   const ClassifierReport ra = train_classifier(a, oa, train, test, co, cam.sensor.cfa, 3, 5, 3, {}, false);
-  auto [b, ob] = fresh();
-  train_classifier(b, ob, train, test, co, cam.sensor.cfa, 3, 5, 2, w / "c.pt", false);  // "killed" after 2 of 3
-  // The checkpoint's key holds the epoch count, so continue the 2-epoch run's file as a 3-epoch run:
-  // rename is not enough; run the 3-epoch schedule from a checkpoint of the same schedule instead.
+  // A run stopped after 2 of 3 epochs (max_steps: the steps of two epochs), then the same schedule
+  // rerun: it resumes after epoch 2 and ends where the uninterrupted run ended.
   auto [c, oc] = fresh();
   ClassifierOptions stop2 = co;
   stop2.max_steps = 2 * ((train.contexts.size(0) * 3 + 7) / 8);

@@ -142,7 +142,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
     // Stage 3: regression head by least squares, then end to end.
     const double fit_mad = fit_regression_head(net, train_set, derive_seed(spec.seed, 4));
     const FcnReport f2 = train_fcn_continuous(net, train_set, spec.continuous, spec.fcn, derive_seed(spec.seed, 5), work / "continuous.pt");
-    model.continuous = spec.continuous.epochs > 0 || fit_mad > 0;
+    model.continuous = true;  // the head is fitted by least squares even with no fine-tuning epochs
     const FcnEvaluation e2 = evaluate_fcn(model, images_dir, "test");
     write_evaluation(e2, learned_camera, out / "validation", "FCN (continuous)");
     spdlog::info("FCN {} continuous: MAD {:.3f} (discrete {:.3f}), MAPE {:.2f} %, textureless MAD {:.3f}", spec.name, e2.mad_continuous,

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <numeric>
 
@@ -421,13 +422,17 @@ void for_batches(const std::vector<Crop>& crops, const std::vector<std::int64_t>
 }
 }  // namespace
 
-FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOptions& opt, std::uint64_t seed, const fs::path& checkpoint,
-                             bool progress) {
+namespace {
+// The epoch loop both whole-image stages share: resume, random crops, our own shuffle, the progress
+// bar, a checkpoint per epoch. `loss_of` returns the batch loss, or an undefined tensor to skip it;
+// `lr_of` the learning-rate factor of an epoch (1 keeps the optimiser's rates).
+template <class Loss>
+FcnReport crop_epochs(DepthNet& net, torch::optim::Optimizer& optim, const ImageSet& train, const FcnOptions& crops_opt, int epochs,
+                      std::size_t max_steps, std::uint64_t seed, std::uint64_t seed_offset, const std::string& key,
+                      const fs::path& checkpoint, bool progress, const std::string& label, const std::function<double(int)>& lr_of,
+                      Loss loss_of) {
   const auto t0 = std::chrono::steady_clock::now();
-  torch::optim::Adam optim(net->pretrained_parameters(), torch::optim::AdamOptions(opt.learning_rate));
   FcnReport rep;
-  const std::string key = key_of({{"stage", "fcn"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"n", train.raw.size()},
-                                  {"balance", opt.balance_classes}, {"decay", opt.decay}, {"head", "softmax-then-bilinear"}});
   int start = 0;
   if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
     start = st.at("epoch").get<int>();
@@ -435,6 +440,46 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
     rep.steps = st.at("steps").get<std::size_t>();
     rep.seconds = st.value("seconds", 0.0);  // time spent before the resume
   }
+  std::vector<double> base_lr;
+  for (auto& g : optim.param_groups()) base_lr.push_back(g.options().get_lr());
+  for (int epoch = start; epoch < epochs; ++epoch) {
+    if (max_steps && rep.steps >= max_steps) break;
+    for (std::size_t g = 0; g < base_lr.size(); ++g) optim.param_groups()[g].options().set_lr(base_lr[g] * lr_of(epoch));
+    const std::vector<Crop> crops = epoch_crops(train, crops_opt, derive_seed(seed, seed_offset + std::uint64_t(epoch)));
+    const std::vector<std::int64_t> order = shuffled(crops.size(), derive_seed(seed, seed_offset + 100 + std::uint64_t(epoch)));
+    std::unique_ptr<Progress> bar;
+    if (progress) bar = std::make_unique<Progress>(label + " epoch " + std::to_string(epoch + 1) + "/" + std::to_string(epochs), crops.size());
+    double sum = 0;
+    std::size_t seen = 0;
+    for_batches(crops, order, crops_opt.batch, [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
+      if (max_steps && rep.steps >= max_steps) return;
+      optim.zero_grad();
+      const torch::Tensor loss = loss_of(raw, psi, valid);
+      if (!loss.defined()) return;
+      loss.backward();
+      optim.step();
+      sum += loss.item<double>() * double(raw.size(0));
+      seen += std::size_t(raw.size(0));
+      ++rep.steps;
+      if (bar) bar->tick(std::size_t(raw.size(0)));
+    });
+    if (bar) bar->finish();
+    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
+    spdlog::info("{} epoch {}/{}: loss {:.4f}", label, epoch + 1, epochs, rep.train_loss.back());
+    if (!checkpoint.empty())
+      save_checkpoint(checkpoint, *net, optim,
+                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
+  }
+  rep.seconds += seconds_since(t0);
+  return rep;
+}
+}  // namespace
+
+FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOptions& opt, std::uint64_t seed, const fs::path& checkpoint,
+                             bool progress) {
+  torch::optim::Adam optim(net->pretrained_parameters(), torch::optim::AdamOptions(opt.learning_rate));
+  const std::string key = key_of({{"stage", "fcn"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"n", train.raw.size()},
+                                  {"balance", opt.balance_classes}, {"decay", opt.decay}, {"head", "softmax-then-bilinear"}});
   const auto& cp = net->spec().class_psi;
   // Class weights 1 / sqrt(frequency) (normalised to mean 1): rendered scenes put a quarter of their
   // pixels at the far end of the range, which would otherwise dominate the loss.
@@ -450,40 +495,16 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
     class_weight = (class_weight / class_weight.mean()).to(torch::kFloat32);
   }
   net->train();
-  for (int epoch = start; epoch < opt.epochs; ++epoch) {
-    if (opt.max_steps && rep.steps >= opt.max_steps) break;
-    for (auto& g : optim.param_groups()) g.options().set_lr(opt.learning_rate * std::pow(opt.decay, epoch));
-    const std::vector<Crop> crops = epoch_crops(train, opt, derive_seed(seed, 400 + std::uint64_t(epoch)));
-    const std::vector<std::int64_t> order = shuffled(crops.size(), derive_seed(seed, 500 + std::uint64_t(epoch)));
-    std::unique_ptr<Progress> bar;
-    if (progress) bar = std::make_unique<Progress>("FCN epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), crops.size());
-    double sum = 0;
-    std::size_t seen = 0;
-    for_batches(crops, order, opt.batch, [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
-      if (opt.max_steps && rep.steps >= opt.max_steps) return;
-      const torch::Tensor target = class_targets(psi, valid, cp).squeeze(1);
-      if ((target >= 0).sum().item<std::int64_t>() == 0) return;
-      optim.zero_grad();
-      // Cross entropy of the interpolated probabilities (what inference reads).
-      const torch::Tensor logp = torch::log(net->dense_probs(raw).clamp_min(1e-8));
-      const torch::Tensor loss = torch::nn::functional::nll_loss(
-          logp, target, torch::nn::functional::NLLLossFuncOptions().ignore_index(-100).weight(class_weight));
-      loss.backward();
-      optim.step();
-      sum += loss.item<double>() * double(raw.size(0));
-      seen += std::size_t(raw.size(0));
-      ++rep.steps;
-      if (bar) bar->tick(std::size_t(raw.size(0)));
-    });
-    if (bar) bar->finish();
-    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
-    spdlog::info("FCN (discrete) epoch {}/{}: loss {:.4f}", epoch + 1, opt.epochs, rep.train_loss.back());
-    if (!checkpoint.empty())
-      save_checkpoint(checkpoint, *net, optim,
-                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
-  }
-  rep.seconds += seconds_since(t0);
-  return rep;
+  return crop_epochs(net, optim, train, opt, opt.epochs, opt.max_steps, seed, 400, key, checkpoint, progress, "FCN (discrete)",
+                     [&](int epoch) { return std::pow(opt.decay, epoch); },
+                     [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
+                       const torch::Tensor target = class_targets(psi, valid, cp).squeeze(1);
+                       if ((target >= 0).sum().item<std::int64_t>() == 0) return torch::Tensor();
+                       // Cross entropy of the interpolated probabilities (what inference reads).
+                       const torch::Tensor logp = torch::log(net->dense_probs(raw).clamp_min(1e-8));
+                       return torch::nn::functional::nll_loss(
+                           logp, target, torch::nn::functional::NLLLossFuncOptions().ignore_index(-100).weight(class_weight));
+                     });
 }
 
 double fit_regression_head(DepthNet& net, const ImageSet& train, std::uint64_t seed) {
@@ -532,55 +553,23 @@ double fit_regression_head(DepthNet& net, const ImageSet& train, std::uint64_t s
 
 FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const ContinuousOptions& opt, const FcnOptions& crops_opt,
                                std::uint64_t seed, const fs::path& checkpoint, bool progress) {
-  const auto t0 = std::chrono::steady_clock::now();
   std::vector<torch::optim::OptimizerParamGroup> groups;
   groups.emplace_back(net->regress->parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate));
   groups.emplace_back(net->pretrained_parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate * opt.pretrained_factor));
   torch::optim::Adam optim(groups, torch::optim::AdamOptions(opt.learning_rate));
-  FcnReport rep;
   const std::string key = key_of({{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss},
                                   {"head", "softmax-then-bilinear"}});
-  int start = 0;
-  if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
-    start = st.at("epoch").get<int>();
-    rep.train_loss = st.at("train_loss").get<std::vector<double>>();
-    rep.steps = st.at("steps").get<std::size_t>();
-    rep.seconds = st.value("seconds", 0.0);  // time spent before the resume
-  }
   // Batch norm keeps the statistics of the pre-trained stages (eval mode; gradients still flow):
   // the least-squares head was fitted on them, and small crop batches would only add noise.
   net->eval();
-  for (int epoch = start; epoch < opt.epochs; ++epoch) {
-    if (opt.max_steps && rep.steps >= opt.max_steps) break;
-    const std::vector<Crop> crops = epoch_crops(train, crops_opt, derive_seed(seed, 600 + std::uint64_t(epoch)));
-    const std::vector<std::int64_t> order = shuffled(crops.size(), derive_seed(seed, 700 + std::uint64_t(epoch)));
-    std::unique_ptr<Progress> bar;
-    if (progress) bar = std::make_unique<Progress>("FCN (continuous) epoch " + std::to_string(epoch + 1) + "/" + std::to_string(opt.epochs), crops.size());
-    double sum = 0;
-    std::size_t seen = 0;
-    for_batches(crops, order, crops_opt.batch, [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
-      if (opt.max_steps && rep.steps >= opt.max_steps) return;
-      const double count = valid.sum().item<double>();
-      if (count < 1) return;
-      optim.zero_grad();
-      const torch::Tensor d = (net->dense_psi(raw) - psi) * valid;
-      const torch::Tensor loss = (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
-      loss.backward();
-      optim.step();
-      sum += loss.item<double>() * double(raw.size(0));
-      seen += std::size_t(raw.size(0));
-      ++rep.steps;
-      if (bar) bar->tick(std::size_t(raw.size(0)));
-    });
-    if (bar) bar->finish();
-    rep.train_loss.push_back(seen ? sum / double(seen) : 0.0);
-    spdlog::info("FCN (continuous) epoch {}/{}: {} loss {:.4f}", epoch + 1, opt.epochs, opt.loss, rep.train_loss.back());
-    if (!checkpoint.empty())
-      save_checkpoint(checkpoint, *net, optim,
-                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
-  }
-  rep.seconds += seconds_since(t0);
-  return rep;
+  return crop_epochs(net, optim, train, crops_opt, opt.epochs, opt.max_steps, seed, 600, key, checkpoint, progress,
+                     "FCN (continuous, " + opt.loss + ")", [](int) { return 1.0; },
+                     [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
+                       const double count = valid.sum().item<double>();
+                       if (count < 1) return torch::Tensor();
+                       const torch::Tensor d = (net->dense_psi(raw) - psi) * valid;
+                       return (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
+                     });
 }
 
 }  // namespace phasebench::fcn
