@@ -23,7 +23,11 @@ add_compile_definitions(EIGEN_USE_BLAS)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# Image files: the format libraries themselves (OpenImageIO's Debian build drags in 260 shared
+# libraries, 0.6 s of start-up for every command).
+find_package(OpenEXR 3 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3f)
@@ -34,7 +38,8 @@ separate_arguments(TORCH_CXX_FLAGS_LIST UNIX_COMMAND "${TORCH_CXX_FLAGS}")
 
 # Warnings for our own targets only.
 add_library(phasebench_warnings INTERFACE)
-target_compile_options(phasebench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+# -Wno-restrict: GCC 12 false positive inside std::string concatenation (GCC bug 105329).
+target_compile_options(phasebench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-restrict
   -Wno-sign-conversion)
 # -march is not set: the binaries must run on any x86-64 CI machine.
 

@@ -5,8 +5,9 @@ set -euo pipefail
 
 packages=(
   cmake g++ make pkg-config
-  libopenexr-dev libopenimageio-dev openimageio-tools
-  libopencv-dev  # also required by OpenImageIO's CMake config (it names /usr/include/opencv4)
+  libopenexr-dev libpng-dev libjpeg-dev  # image files (core/src/image_io.cpp)
+  openimageio-tools  # oiiotool for scripts/contact-sheet.sh and scripts/render-noise.sh
+  libopencv-dev
   libeigen3-dev libfftw3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   libopenblas0-pthread libblas-dev  # Eigen links libblas.so; at run time the alternative is OpenBLAS

@@ -17,8 +17,90 @@ std::string format_number(double v) {
   return s.str();
 }
 
-JsonFields::JsonFields(const json& obj, std::string path) : obj_(obj), path_(std::move(path)) {
+JsonFields::JsonFields(const json& obj, std::string path, Naming naming) : obj_(obj), path_(std::move(path)), naming_(naming) {
   if (!obj_.is_object()) config_fail(path_.empty() ? "(root)" : path_, "must be a JSON object");
+}
+
+std::string JsonFields::field_path(const std::string& key) const {
+  if (naming_ == Naming::CliFlags) {
+    std::string flag = "--" + key;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+    return path_.empty() ? flag : path_ + " " + flag;
+  }
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::uint64_t JsonFields::unsigned_integer(const std::string& key, std::optional<std::uint64_t> def) {
+  const json* v = raw(key);
+  if (!v) {
+    if (def) return *def;
+    config_fail(field_path(key), "is required");
+  }
+  if (v->is_number_unsigned()) return v->get<std::uint64_t>();
+  if (v->is_number_integer()) config_fail(field_path(key), v->dump() + " is negative (expected 0 ... 18446744073709551615)");
+  if (v->is_number_float())
+    config_fail(field_path(key), v->dump() + " is not a whole number in 0 ... 18446744073709551615 (write it without a fraction or exponent)");
+  config_fail(field_path(key), "must be a whole number, got " + v->dump());
+}
+
+std::vector<double> JsonFields::grid(const std::string& key, double lo, double hi, std::optional<std::vector<double>> def) {
+  const json* v = raw(key);
+  if (!v) {
+    if (def) return *def;
+    config_fail(field_path(key), "is required");
+  }
+  std::vector<double> out;
+  if (v->is_string()) {
+    out = parse_number_grid(v->get<std::string>(), field_path(key));
+  } else if (v->is_array()) {
+    out = numbers(key, lo, hi);
+  } else {
+    config_fail(field_path(key), "must be an array of numbers or a string like \"0,4,8\" or \"-4:10:1\", got " + v->dump());
+  }
+  if (out.empty()) config_fail(field_path(key), "must hold at least one value");
+  for (double x : out)
+    if (x < lo || x > hi)
+      config_fail(field_path(key), format_number(x) + " is out of range [" + format_number(lo) + " ... " + format_number(hi) + "]");
+  return out;
+}
+
+std::vector<double> parse_number_grid(const std::string& s, const std::string& field) {
+  std::vector<double> v;
+  auto bad = [&](const std::string& why) {
+    return ConfigError(field + ": expected A:B:STEP or a comma list like 0,4,8, got \"" + s + "\"" + (why.empty() ? "" : " (" + why + ")"));
+  };
+  auto number = [&](const std::string& tok) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(tok, &used);
+    } catch (const std::exception&) {
+      throw bad("");
+    }
+    while (used < tok.size() && std::isspace(static_cast<unsigned char>(tok[used]))) ++used;
+    if (used != tok.size()) throw bad("");
+    if (!std::isfinite(x)) throw bad("not a finite number");
+    return x;
+  };
+  if (s.find(':') != std::string::npos) {
+    std::vector<std::string> parts;
+    std::stringstream ss(s);
+    std::string tok;
+    while (std::getline(ss, tok, ':')) parts.push_back(tok);
+    if (parts.size() != 3) throw bad("");
+    const double a = number(parts[0]), b = number(parts[1]), step = number(parts[2]);
+    if (step <= 0) throw bad("STEP must be > 0");
+    if (b < a) throw bad("B must be >= A");
+    if ((b - a) / step > 1e6) throw bad("more than a million values");
+    for (int k = 0; a + k * step <= b + 1e-9; ++k) v.push_back(std::round((a + k * step) * 1e9) / 1e9);
+  } else {
+    std::stringstream ss(s);
+    std::string tok;
+    while (std::getline(ss, tok, ',')) v.push_back(number(tok));
+  }
+  if (v.empty()) throw bad("");
+  return v;
 }
 
 bool JsonFields::has(const std::string& key) const { return obj_.contains(key); }

@@ -16,6 +16,7 @@ const char* descr(NpyType t) {
     case NpyType::U16: return "<u2";
     case NpyType::I32: return "<i4";
     case NpyType::F32: return "<f4";
+    case NpyType::F64: return "<f8";
   }
   return "";
 }
@@ -28,6 +29,7 @@ std::size_t NpyArray::element_size() const {
     case NpyType::U16: return 2;
     case NpyType::I32:
     case NpyType::F32: return 4;
+    case NpyType::F64: return 8;
   }
   return 0;
 }
@@ -51,6 +53,7 @@ template NpyArray make_npy(NpyType, std::vector<std::int64_t>, const std::vector
 template NpyArray make_npy(NpyType, std::vector<std::int64_t>, const std::vector<std::uint16_t>&);
 template NpyArray make_npy(NpyType, std::vector<std::int64_t>, const std::vector<std::int32_t>&);
 template NpyArray make_npy(NpyType, std::vector<std::int64_t>, const std::vector<float>&);
+template NpyArray make_npy(NpyType, std::vector<std::int64_t>, const std::vector<double>&);
 
 void write_npy(const std::filesystem::path& path, const NpyArray& a) {
   std::ostringstream h;
@@ -82,7 +85,7 @@ NpyArray read_npy(const std::filesystem::path& path) {
   const std::string header = s.substr(10, hl);
   NpyArray a;
   bool found = false;
-  for (NpyType t : {NpyType::U8, NpyType::U16, NpyType::I32, NpyType::F32})
+  for (NpyType t : {NpyType::U8, NpyType::U16, NpyType::I32, NpyType::F32, NpyType::F64})
     if (header.find(std::string("'descr': '") + descr(t) + "'") != std::string::npos) {
       a.type = t;
       found = true;

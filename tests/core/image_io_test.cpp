@@ -125,3 +125,51 @@ TEST(Image, Rotate90FourTimesIsIdentityAndMovesCorners) {
   Image back = rotate90(rotate90(rotate90(r, 1), 1), 1);
   EXPECT_EQ(back.data, img.data);
 }
+
+// The format comes from the bytes: a PNG named .exr, an empty file, text named .png, a folder and
+// a header claiming more pixels than the limit are all refused with a message that says which.
+TEST(ImageIo, FormatFromContentAndHeaderLimitsBeforeAllocation) {
+  const fs::path d = tmpdir();
+  write_image(d / "real.png", ramp(9, 5, {"Y"}));
+  fs::copy_file(d / "real.png", d / "fake.exr", fs::copy_options::overwrite_existing);
+  auto message = [](const fs::path& p) {
+    try {
+      read_image(p);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(d / "fake.exr").find("holds PNG data"), std::string::npos) << message(d / "fake.exr");
+  { std::ofstream(d / "empty.png"); }
+  EXPECT_NE(message(d / "empty.png").find("is empty"), std::string::npos) << message(d / "empty.png");
+  { std::ofstream(d / "text.png") << "hello, not an image"; }
+  EXPECT_NE(message(d / "text.png").find("not a PNG, JPEG or EXR"), std::string::npos);
+  EXPECT_NE(message(d).find("is a folder"), std::string::npos);
+  // Headers that claim more pixels than the limit (lowered here to 40) are refused.
+  setenv("PHASEBENCH_MAX_IMAGE_PIXELS", "40", 1);
+  EXPECT_NE(message(d / "real.png").find("claims 9x5 pixels, more than the limit of 40"), std::string::npos) << message(d / "real.png");
+  write_image(d / "big.exr", Image(40, 30, 1));
+  EXPECT_NE(message(d / "big.exr").find("claims 40x30"), std::string::npos) << message(d / "big.exr");
+  unsetenv("PHASEBENCH_MAX_IMAGE_PIXELS");
+  const ImageHeader h = read_image_header(d / "real.png");
+  EXPECT_EQ(h.format, "png");
+  EXPECT_EQ(h.width, 9);
+  EXPECT_EQ(h.height, 5);
+  EXPECT_EQ(h.channels, 1);
+  EXPECT_EQ(h.bits, 8);
+  fs::remove_all(d);
+}
+
+// EXR stores channels sorted by name; our files come back in the order they were written.
+TEST(ImageIo, ExrChannelOrderIsKept) {
+  const fs::path d = tmpdir();
+  Image img = ramp(4, 3, {"Psi", "C", "A0"});
+  write_image(d / "o.exr", img);
+  const Image back = read_image(d / "o.exr");
+  EXPECT_EQ(back.channel_names, img.channel_names);
+  EXPECT_EQ(back.data, img.data);
+  EXPECT_THROW(write_image(d / "o.jpg", img), UsageError);  // lossy: refused
+  EXPECT_THROW(write_image(d / "o.tiff", img), UsageError);
+  fs::remove_all(d);
+}

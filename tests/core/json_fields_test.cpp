@@ -44,3 +44,30 @@ TEST(JsonFields, SyntaxErrorsGiveSourceAndPosition) {
   auto msg = message_of([] { parse_json("{\"a\": 1,, }", "cam.json"); });
   EXPECT_NE(msg.find("cam.json: invalid JSON at byte"), std::string::npos) << msg;
 }
+
+TEST(JsonFields, GridsSeedsAndCliNames) {
+  const json j = {{"a", "0,4,8"}, {"b", "-4:10:2"}, {"c", {1, 2}}, {"seed", 18446744073709551615ull}, {"half", 1.5},
+                  {"neg", -1}, {"bad", "1,x"}, {"max_atoms", 3}};
+  JsonFields f(j, "restore", JsonFields::Naming::CliFlags);
+  EXPECT_EQ(f.grid("a", -10, 10), (std::vector<double>{0, 4, 8}));
+  EXPECT_EQ(f.grid("b", -10, 10), (std::vector<double>{-4, -2, 0, 2, 4, 6, 8, 10}));
+  EXPECT_EQ(f.grid("c", -10, 10), (std::vector<double>{1, 2}));
+  EXPECT_EQ(f.unsigned_integer("seed"), 18446744073709551615ull);
+  auto message = [&](auto fn) {
+    try {
+      fn();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([&] { f.unsigned_integer("half"); }).find("restore --half: 1.5 is not a whole number"), std::string::npos);
+  EXPECT_NE(message([&] { f.unsigned_integer("neg"); }).find("is negative"), std::string::npos);
+  EXPECT_NE(message([&] { f.grid("bad", -10, 10); }).find("restore --bad: expected A:B:STEP"), std::string::npos);
+  EXPECT_NE(message([&] { f.integer("max_atoms", 5, 8); }).find("restore --max-atoms: 3 is out of range"), std::string::npos);
+  EXPECT_THROW(parse_number_grid("1:0:1", "x"), ConfigError);
+  EXPECT_THROW(parse_number_grid("0:1:0", "x"), ConfigError);
+  EXPECT_THROW(parse_number_grid("nan", "x"), ConfigError);
+  EXPECT_THROW(parse_number_grid("", "x"), ConfigError);
+  EXPECT_EQ(parse_number_grid("0:0.3:0.1", "x").size(), 4u);
+}

@@ -1,7 +1,9 @@
 #pragma once
-// Image files at the edges: EXR (float or half, named channels), PNG (8 or 16 bit), JPEG (read),
-// through OpenImageIO. Reads reject missing, corrupt, truncated or wrong-channel files with one
-// clear message; writes are atomic.
+// Image files at the edges: EXR (float or half, named channels; OpenEXR), PNG (8 or 16 bit;
+// libpng), JPEG (read only; libjpeg). The format is read from the file's first bytes; a file whose
+// name says otherwise is refused. Reads reject missing, empty, corrupt, truncated, oversized or
+// wrong-channel files with one clear message (the size from the header, before any pixel buffer is
+// allocated); writes are atomic and the same image gives the same bytes.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,7 +18,21 @@ struct ReadOptions {
   std::vector<std::string> channels;
 };
 
-// Values as stored: EXR floats as they are, integer formats scaled to [0, 1].
+// Images whose header claims more pixels than this are refused (PHASEBENCH_MAX_IMAGE_PIXELS
+// overrides it): 100 megapixels, so a hostile header cannot make us allocate gigabytes.
+constexpr double kDefaultMaxImagePixels = 100e6;
+double max_image_pixels();
+
+struct ImageHeader {
+  std::string format;  // "png", "jpeg" or "exr"
+  int width = 0, height = 0, channels = 0;
+  int bits = 0;  // per sample as stored (PNG 1-16, JPEG 8, EXR 32: read as float)
+};
+// Only the header (cheap): format, size, channels, bit depth.
+ImageHeader read_image_header(const std::filesystem::path& path);
+
+// Values as stored: EXR floats as they are, integer formats scaled to [0, 1]. PNG/JPEG channels
+// are named Y (grey), Y A, R G B or R G B A; alpha stays unassociated.
 Image read_image(const std::filesystem::path& path, const ReadOptions& opt = {});
 
 enum class PixelType { Auto, Half, Float, UInt8, UInt16 };

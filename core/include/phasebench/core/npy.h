@@ -8,7 +8,7 @@
 
 namespace phasebench {
 
-enum class NpyType { U8, U16, I32, F32 };
+enum class NpyType { U8, U16, I32, F32, F64 };
 
 struct NpyArray {
   NpyType type = NpyType::F32;
