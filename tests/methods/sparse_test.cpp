@@ -9,6 +9,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
+#include "phasebench/core/npy.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/methods/sparse/edof.h"
@@ -227,6 +228,47 @@ TEST(MultiFocus, LearnedContextBlurPredictsHeldOutBlurredPatchesBetterThanZeroCo
   const Eigen::MatrixXd z = BatchOmp(d.atoms).encode(x, omp).dense(d.size());
   const double e_learned = (y - learned * z).squaredNorm(), e_zero = (y - zero * z).squaredNorm();
   EXPECT_LT(e_learned, 0.8 * e_zero) << "learned " << e_learned << " zero-context " << e_zero;
+}
+
+// The disk cache beside the dictionary returns exactly what learning gives, for the same inputs only:
+// another Psi, camera or training set is another key.
+TEST(MultiFocus, ContextBlurDiskCacheIsExactAndKeyedByItsInputs) {
+  const fs::path dir = fs::temp_directory_path() / ("pb_ctx_cache_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const simulate::Optics optics(kowa());
+  const Dictionary d = load_dictionary(kModel);
+  ContextTraining t = context_from_dictionary(d);
+  t.samples = 3000;
+  t.cache_dir = dir;
+  const Eigen::MatrixXd fresh = learn_blurred_atoms(d, optics, {2.5}, t)[0];
+  ASSERT_TRUE(fs::exists(dir));
+  std::size_t files = 0;
+  for (const auto& f : fs::directory_iterator(dir)) files += f.path().extension() == ".npy";
+  EXPECT_EQ(files, 1u);
+  // Another training set is another key: nothing to read, and nothing to learn from.
+  ContextTraining none = t;
+  none.files.clear();
+  EXPECT_THROW(learn_blurred_atoms(d, optics, {2.5}, none), UsageError);
+  // With the process's memory cleared the atoms come from the file: a value planted in it shows.
+  fs::path file;
+  for (const auto& f : fs::directory_iterator(dir)) file = f.path();
+  NpyArray a = read_npy(file);
+  reinterpret_cast<double*>(a.bytes.data())[0] += 1.0;
+  write_npy(file, a);
+  clear_learned_atoms_memory_cache();
+  const Eigen::MatrixXd again = learn_blurred_atoms(d, optics, {2.5}, t)[0];
+  EXPECT_EQ(again(0, 0), fresh(0, 0) + 1.0);
+  EXPECT_EQ((again - fresh).cwiseAbs().maxCoeff(), 1.0);
+  // The same learning without any cache gives the same atoms (the cache stores float64 exactly).
+  ContextTraining uncached = t;
+  uncached.cache_dir.clear();
+  uncached.samples = 3001;  // a key not in the in-memory cache either ...
+  const Eigen::MatrixXd other = learn_blurred_atoms(d, optics, {2.5}, uncached)[0];
+  EXPECT_GT((other - fresh).cwiseAbs().maxCoeff(), 0.0);  // ... so it is learned, and differs
+  files = 0;
+  for (const auto& f : fs::directory_iterator(dir)) files += f.path().extension() == ".npy";
+  EXPECT_EQ(files, 1u);
+  fs::remove_all(dir);
 }
 
 // --- restore and depth on simulated captures ---

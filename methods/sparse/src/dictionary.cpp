@@ -10,6 +10,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/npy.h"
+#include "phasebench/core/paths.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
 #include "phasebench/methods/sparse/omp.h"
@@ -142,10 +143,7 @@ Dictionary train_dictionary(const std::vector<fs::path>& images, const Dictionar
   return d;
 }
 
-fs::path default_dictionary_dir() {
-  const char* e = std::getenv("PHASEBENCH_MODELS");
-  return fs::path(e ? e : PHASEBENCH_MODELS_DEFAULT) / "sparse" / "natural-192";
-}
+fs::path default_dictionary_dir() { return models_dir() / "sparse" / "natural-192"; }
 
 void save_dictionary(const Dictionary& d, const fs::path& dir) {
   fs::create_directories(dir);
@@ -167,6 +165,7 @@ Dictionary load_dictionary(const fs::path& dir) {
     throw UsageError("dictionary " + dir.string() + ": expected dictionary.json and dictionary.npy (train one with "
                      "`phasebench sparse train`)");
   Dictionary d;
+  d.dir = dir;
   d.provenance = nlohmann::json::parse(read_text_file(meta));
   d.patch = d.provenance.at("patch").get<int>();
   d.channels = d.provenance.at("channels").get<int>();

@@ -6,7 +6,13 @@
 #include <sstream>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
 #include "phasebench/core/error.h"
+#include "phasebench/core/npy.h"
+#include "phasebench/core/sha256.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/methods/sparse/patches.h"
 #include "phasebench/simulate/imaging.h"
@@ -14,6 +20,7 @@
 #include "phasebench/simulate/sensor.h"
 
 namespace phasebench::sparse {
+namespace fs = std::filesystem;
 using simulate::Cfa;
 using simulate::Kernel;
 
@@ -75,38 +82,105 @@ Eigen::MatrixXd remove_mosaic_dc(Eigen::MatrixXd& m, const std::vector<int>& col
 
 ContextTraining context_from_dictionary(const Dictionary& sharp) {
   ContextTraining t;
-  t.images = read_training_images(dictionary_training_files(sharp));
+  t.files = dictionary_training_files(sharp);
+  if (!sharp.dir.empty()) t.cache_dir = sharp.dir / "context-blur";
   return t;
 }
 
 namespace {
-// Learned atoms are a pure function of (dictionary, camera, Psi, training set); a process that builds
-// several multi-focus dictionaries (the harness: blind, told, depth) learns each Psi once.
+// Learned atoms are a pure function of (dictionary, camera optics, Psi, training set): kept in
+// memory for the process (the harness builds blind, told and depth dictionaries from the same
+// atoms) and on disk beside the dictionary for the next process.
 std::mutex cache_mu;
 std::map<std::string, Eigen::MatrixXd> cache;
+
 std::string cache_key(const Dictionary& d, const simulate::Optics& o, const ContextTraining& t) {
+  nlohmann::json cam = o.config().to_json();
+  if (cam.contains("sensor")) cam["sensor"].erase("noise");  // imaging without noise: the noise is not an input
+  cam.erase("name");
+  Sha256 h;
+  // Bump the version when the imaging or PSF code changes its numbers: cached atoms would be stale.
+  const std::string c = std::string(kContextBlurCacheVersion) + cam.dump();
+  h.update(c.data(), c.size());
+  h.update(d.atoms.data(), std::size_t(d.atoms.size()) * sizeof(double));
   std::ostringstream k;
   k.precision(17);
-  k << o.config().to_json().dump() << "|" << d.atoms.rows() << "x" << d.atoms.cols() << "|" << d.atoms.sum() << "|"
-    << d.atoms.squaredNorm() << "|" << t.samples << "|" << t.sparsity << "|" << t.ridge << "|" << t.seed << "|";
-  for (const auto& im : t.images) k << im.width << "x" << im.height << ":" << (im.data.empty() ? 0.0f : im.data[im.data.size() / 2]) << ",";
-  return k.str();
+  k << "|" << d.atoms.rows() << "x" << d.atoms.cols() << "|" << t.samples << "|" << t.sparsity << "|" << t.ridge << "|" << t.seed << "|";
+  for (const auto& f : t.files) k << sha256_file(f) << ",";
+  for (const auto& im : t.images) {
+    Sha256 hi;
+    hi.update(im.data.data(), im.data.size() * sizeof(float));
+    k << im.width << "x" << im.height << ":" << hi.hex_digest() << ",";
+  }
+  const std::string rest = k.str();
+  h.update(rest.data(), rest.size());
+  return h.hex_digest();
+}
+
+std::string psi_key(const std::string& base, double psi) {
+  std::ostringstream k;
+  k.precision(17);
+  k << base << "|" << psi;
+  return sha256_hex(k.str());
+}
+
+std::optional<Eigen::MatrixXd> read_cached(const ContextTraining& t, const std::string& key, Eigen::Index rows, Eigen::Index cols) {
+  if (t.cache_dir.empty()) return std::nullopt;
+  const fs::path f = t.cache_dir / (key + ".npy");
+  if (!fs::exists(f)) return std::nullopt;
+  try {
+    const NpyArray a = read_npy(f);
+    if (a.type != NpyType::F64 || a.shape.size() != 2 || a.shape[0] != cols || a.shape[1] != rows) return std::nullopt;
+    Eigen::MatrixXd m(rows, cols);
+    for (Eigen::Index j = 0; j < cols; ++j)
+      for (Eigen::Index i = 0; i < rows; ++i) m(i, j) = a.as<double>()[j * rows + i];
+    return m;
+  } catch (const std::exception& e) {
+    spdlog::debug("context-blur cache {}: unreadable ({}), learning again", f.string(), e.what());
+    return std::nullopt;
+  }
+}
+
+void write_cached(const ContextTraining& t, const std::string& key, const Eigen::MatrixXd& m) {
+  if (t.cache_dir.empty()) return;
+  try {
+    fs::create_directories(t.cache_dir);
+    std::vector<double> v(std::size_t(m.size()));
+    for (Eigen::Index j = 0; j < m.cols(); ++j)  // row-major [atoms, dim], as dictionary.npy
+      for (Eigen::Index i = 0; i < m.rows(); ++i) v[std::size_t(j * m.rows() + i)] = m(i, j);
+    write_npy(t.cache_dir / (key + ".npy"), make_npy(NpyType::F64, {m.cols(), m.rows()}, v));
+  } catch (const std::exception& e) {
+    spdlog::debug("context-blur cache {}: not written ({})", t.cache_dir.string(), e.what());
+  }
 }
 }  // namespace
 
+void clear_learned_atoms_memory_cache() {
+  std::lock_guard<std::mutex> lock(cache_mu);
+  cache.clear();
+}
+
 std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const simulate::Optics& optics,
-                                                 const std::vector<double>& psis, const ContextTraining& t) {
-  const std::string base = cache_key(sharp, optics, t);
+                                                 const std::vector<double>& psis, const ContextTraining& given) {
+  const std::string base = cache_key(sharp, optics, given);
+  std::vector<std::string> keys;
+  for (double psi : psis) keys.push_back(psi_key(base, psi));
   {
     std::lock_guard<std::mutex> lock(cache_mu);
     std::vector<Eigen::MatrixXd> hit;
-    for (double psi : psis) {
-      auto it = cache.find(base + std::to_string(psi));
-      if (it == cache.end()) break;
+    for (const auto& k : keys) {
+      auto it = cache.find(k);
+      if (it == cache.end()) {
+        auto disk = read_cached(given, k, sharp.atoms.rows(), sharp.atoms.cols());
+        if (!disk) break;
+        it = cache.emplace(k, *disk).first;
+      }
       hit.push_back(it->second);
     }
     if (hit.size() == psis.size()) return hit;
   }
+  ContextTraining t = given;
+  if (t.images.empty() && !t.files.empty()) t.images = read_training_images(t.files);
   const int p = sharp.patch;
   if (t.images.empty()) throw UsageError("learned blur: no training images");
   // Sample patch origins over the images (seeded), the same for every Psi.
@@ -154,7 +228,10 @@ std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const 
     out.push_back(solver.solve(z * y.transpose()).transpose());
   }
   std::lock_guard<std::mutex> lock(cache_mu);
-  for (std::size_t j = 0; j < psis.size(); ++j) cache[base + std::to_string(psis[j])] = out[j];
+  for (std::size_t j = 0; j < psis.size(); ++j) {
+    cache[keys[j]] = out[j];
+    write_cached(given, keys[j], out[j]);
+  }
   return out;
 }
 
@@ -166,7 +243,7 @@ MultiFocusDictionary::MultiFocusDictionary(const Dictionary& sharp, const simula
     throw UsageError("multi-focus dictionary: needs an RGB dictionary and a three-channel camera");
   const int p = sharp.patch;
   std::vector<Eigen::MatrixXd> blurred;
-  if (!opt_.context.images.empty()) {
+  if (!opt_.context.images.empty() || !opt_.context.files.empty()) {
     blurred = learn_blurred_atoms(sharp, optics, opt_.psis, opt_.context);
   } else {
     for (double psi : opt_.psis) {

@@ -16,6 +16,7 @@ struct Dictionary {
   int patch = 8, channels = 3;
   Eigen::MatrixXd atoms;  // (channels * patch^2) x K, unit-norm, each channel DC-free
   nlohmann::json provenance;
+  std::filesystem::path dir;  // the folder it was loaded from (empty: made in memory)
   int size() const { return static_cast<int>(atoms.cols()); }
 };
 

@@ -15,6 +15,7 @@
 // (detail the blur erased) are dropped: their coefficients would only amplify noise.
 #include <Eigen/Dense>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -39,8 +40,16 @@ Eigen::MatrixXd remove_mosaic_dc(Eigen::MatrixXd& mosaic_patches, const std::vec
 // at each Psi over their whole images, so every observed patch Y carries the light its real
 // neighbourhood blurs into it; the blurred atoms are the least-squares map from sharp codes to
 // observed patches, H_Psi D := Y Z^T (Z Z^T + lambda I)^-1 (per-channel DC removed from Y).
+//
+// Learning them images every training image at every Psi (seconds per command), so the result is
+// also kept on disk, beside the dictionary: `cache_dir`/<key>.npy (float64, exact), the key a SHA-256
+// of everything the atoms depend on (camera optics without its noise, the dictionary's atoms, these
+// options, the training files' SHA-256 and the Psi). A cache that cannot be written is skipped.
+constexpr const char* kContextBlurCacheVersion = "phasebench.context-blur/1";
 struct ContextTraining {
-  std::vector<Image> images;  // linear RGB, e.g. the dictionary's own training images
+  std::vector<Image> images;  // linear RGB, e.g. the dictionary's own training images ...
+  std::vector<std::filesystem::path> files;  // ... or their files, read only when the cache misses
+  std::filesystem::path cache_dir;           // empty: no disk cache
   int samples = 30000;        // patches drawn from them
   int sparsity = 8;           // atoms per sharp code
   double ridge = 1e-4;        // lambda relative to the mean diagonal of Z Z^T
@@ -50,16 +59,19 @@ struct ContextTraining {
 struct MultiFocusOptions {
   std::vector<double> psis{0, 4, 8};
   double min_norm = 0.02;
-  // With images: learned context blur (above); without: zero-context blur of each atom.
+  // With images or files: learned context blur (above); without: zero-context blur of each atom.
   ContextTraining context;
 };
 
-// The context training set of a dictionary: its own training images.
+// The context training set of a dictionary: its own training images (their files, checked against
+// the SHA-256 recorded with the dictionary), cached in the dictionary's folder (context-blur/).
 ContextTraining context_from_dictionary(const Dictionary& sharp);
 
 // H_Psi D for every Psi, learned from the context training set (columns as in the dictionary).
+// Results are kept in memory for the process and on disk in t.cache_dir.
 std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const simulate::Optics& optics,
                                                  const std::vector<double>& psis, const ContextTraining& t);
+void clear_learned_atoms_memory_cache();  // tests: the next call reads the disk cache or learns
 
 class MultiFocusDictionary {
  public:
