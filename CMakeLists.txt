@@ -43,6 +43,11 @@ target_compile_options(phasebench_warnings INTERFACE -Wall -Wextra -Wpedantic -W
   -Wno-sign-conversion)
 # -march is not set: the binaries must run on any x86-64 CI machine.
 
+# Our libraries are shared, so that the LibTorch plugin (apps/torch_plugin.cpp, loaded on first use)
+# and the executable share one copy of each library's state (thread count, logger, registry).
+set(BUILD_SHARED_LIBS ON)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
 set(PHASEBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(PHASEBENCH_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Read-only shared data")
 

@@ -47,14 +47,12 @@ void register_reproduce_imaging(CLI::App& reproduce);  // under `reproduce`
 void register_reproduce_sparse(CLI::App& reproduce);
 void register_simulate(CLI::App& app);
 void register_dataset(CLI::App& app);
-void register_sparse(CLI::App& app);  // sparse train, restore, depth
+void register_sparse(CLI::App& app);  // sparse train
+void register_methods(CLI::App& app);  // restore, depth (every registered method)
 void register_bench(CLI::App& app);   // bench, regress, instructions
 void register_render(CLI::App& app);
-void register_train(CLI::App& app);   // train lista, train fcn
-void register_fcn(CLI::App& app);     // fcn evaluate, refocus, pointcloud (after register_train)
-// depth --method fcn|fcn-discrete: Psi, depth, colour and confidence maps beside `out` (cmd_fcn.cpp).
-void depth_with_fcn(const std::string& method, const std::string& model, const std::string& camera, const Image& raw,
-                    const std::filesystem::path& out);
+void register_train(CLI::App& app);   // train lista, train fcn, fcn evaluate (through the LibTorch plugin)
+void register_applications(CLI::App& app);  // refocus, pointcloud
 
 // PSNR and SSIM in sRGB (values in [0, 1], range 1): how images are usually compared and, we
 // assume, how Table 2 was measured (reproduce sparse, reproduce lista).
@@ -77,7 +75,5 @@ struct PlanesScene {
 PlanesScene fig36_planes_scene();
 double seconds_since(std::chrono::steady_clock::time_point t0);
 
-// "A:B:STEP" or "0,4,8".
-std::vector<double> parse_psi_list(const std::string& s, const std::string& opt);
 
 }  // namespace phasebench::cli

@@ -20,24 +20,6 @@ namespace {
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json("inf"); }
 
-struct PsiRange {
-  double a, b, step;
-};
-PsiRange parse_range(const std::string& s, const std::string& opt) {
-  PsiRange r{};
-  char c1 = 0, c2 = 0;
-  std::istringstream in(s);
-  if (!(in >> r.a >> c1 >> r.b >> c2 >> r.step) || c1 != ':' || c2 != ':' || !(r.step > 0) || r.b < r.a)
-    throw UsageError(opt + ": expected A:B:STEP with A <= B and STEP > 0, got \"" + s + "\"");
-  return r;
-}
-std::vector<double> range_values(const PsiRange& r) {
-  std::vector<double> v;
-  const int n = int(std::floor((r.b - r.a) / r.step + 1e-9)) + 1;
-  for (int k = 0; k < n; ++k) v.push_back(std::round((r.a + k * r.step) * 1e9) / 1e9);
-  return v;
-}
-
 nlohmann::json optics_summary(const Optics& o) {
   const auto& c = o.config();
   nlohmann::json j;
@@ -146,7 +128,7 @@ void register_optics(CLI::App& app) {
         const auto& cfg = o.config();
         if (!a->psi_range.empty()) {
           if ((a->freq < 0) == (a->freq_fc < 0)) throw UsageError("--psi-range needs exactly one of --freq, --freq-fc");
-          auto psis = range_values(parse_range(a->psi_range, "--psi-range"));
+          auto psis = parse_number_grid(a->psi_range, "--psi-range");
           out["psi"] = psis;
           plot.title = cfg.name + ": MTF vs Psi at " +
                        (a->freq >= 0 ? format_number(a->freq) + " cycles/px" : format_number(a->freq_fc) + " f_c");
@@ -201,7 +183,7 @@ void register_optics(CLI::App& app) {
     c->callback([a] {
       set_action([a] {
         Optics o(simulate::load_camera(a->camera));
-        auto psis = range_values(parse_range(a->psi_range, "--psi-range"));
+        auto psis = parse_number_grid(a->psi_range, "--psi-range");
         simulate::PsfdeGrid g{a->r_max, 0.125};
         nlohmann::json out;
         out["psi"] = psis;
@@ -263,7 +245,7 @@ void register_optics(CLI::App& app) {
         opt.radius_step = a->radius_step;
         opt.phase_step = a->phase_step;
         opt.phase_max = a->phase_max;
-        opt.psis = range_values(parse_range(a->psi_range, "--psi-range"));
+        opt.psis = parse_number_grid(a->psi_range, "--psi-range");
         opt.grid = {a->r_max, 0.125};
         opt.prune = !a->no_prune;
         opt.max_candidates = a->max_candidates;

@@ -16,9 +16,7 @@ using namespace simulate;
 
 namespace {
 std::vector<double> grid(double a, double b, double step) {
-  std::vector<double> v;
-  for (int k = 0; a + k * step <= b + 1e-9; ++k) v.push_back(std::round((a + k * step) * 1e9) / 1e9);
-  return v;
+  return parse_number_grid(format_number(a) + ":" + format_number(b) + ":" + format_number(step), "grid");
 }
 
 void reproduce_optics(const fs::path& out, const fs::path& cams) {

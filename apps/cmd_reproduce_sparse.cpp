@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "cli_common.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/progress.h"
@@ -162,7 +163,7 @@ void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::
     sparse::EdofStats sb;
     const Image rb = sparse::restore_edof(cap.raw, blind, eo, &sb);
     sparse::MultiFocusOptions depth_opt;
-    depth_opt.psis = parse_psi_list("-4:10:1", "psis");
+    depth_opt.psis = parse_number_grid("-4:10:1", "psis");
     depth_opt.context = context;
     const sparse::MultiFocusDictionary depth_dict(sharp, optics, depth_opt);
     sparse::SparseDepthOptions so;
@@ -218,7 +219,7 @@ void register_reproduce_sparse(CLI::App& reproduce) {
   s->callback([a] {
     set_action([a] {
       const fs::path d = a->dictionary.empty() ? sparse::default_dictionary_dir() : fs::path(a->dictionary);
-      reproduce_sparse(a->out, a->camera, d, a->stride, parse_psi_list(a->psis, "--psis"), a->limit, a->atom_blur);
+      reproduce_sparse(a->out, a->camera, d, a->stride, parse_number_grid(a->psis, "--psis"), a->limit, a->atom_blur);
     });
   });
 }

@@ -33,10 +33,11 @@ int main(int argc, char** argv) {
   cli::register_simulate(app);
   cli::register_dataset(app);
   cli::register_sparse(app);
+  cli::register_methods(app);
   cli::register_bench(app);
   cli::register_render(app);
   cli::register_train(app);
-  cli::register_fcn(app);
+  cli::register_applications(app);
 
   try {
     app.parse(argc, argv);

@@ -1,12 +1,9 @@
 # The leaderboard harness library (phasebench::bench) and the Google Benchmark suites.
-add_library(phasebench_bench harness/src/stats.cpp harness/src/method.cpp harness/src/harness.cpp harness/src/regress.cpp)
+add_library(phasebench_bench harness/src/stats.cpp harness/src/harness.cpp harness/src/regress.cpp)
 add_library(phasebench::bench ALIAS phasebench_bench)
 target_include_directories(phasebench_bench PUBLIC harness/include)
-target_link_libraries(phasebench_bench PUBLIC phasebench::core phasebench::metrics phasebench::simulate phasebench::sparse
-  phasebench::lista phasebench::fcn
-  phasebench::reports PRIVATE phasebench_warnings opencv_core)
-target_compile_options(phasebench_bench PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)
-target_include_directories(phasebench_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(phasebench_bench PUBLIC phasebench::core phasebench::metrics phasebench::simulate phasebench::methods
+  phasebench::reports PRIVATE phasebench_warnings)
 target_compile_definitions(phasebench_bench PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 
 if(NOT PHASEBENCH_BUILD_BENCHMARKS)
@@ -39,10 +36,11 @@ add_executable(instr_kernels instr/instr_kernels.cpp
   ${PB}/core/src/image.cpp ${PB}/core/src/json_fields.cpp ${PB}/core/src/atomic_file.cpp ${PB}/core/src/parallel.cpp
   ${PB}/core/src/progress.cpp ${PB}/simulate/src/camera.cpp ${PB}/simulate/src/optics.cpp
   ${PB}/metrics/src/image_metrics.cpp ${PB}/methods/sparse/src/omp.cpp ${PB}/methods/lista/src/network.cpp
-  ${PB}/core/src/npy.cpp ${PB}/core/src/sha256.cpp)
+  ${PB}/core/src/npy.cpp ${PB}/core/src/sha256.cpp ${PB}/core/src/paths.cpp)
 target_include_directories(instr_kernels PRIVATE ${PB}/core/include ${PB}/simulate/include ${PB}/metrics/include
   ${PB}/methods/sparse/include ${PB}/methods/lista/include)
 target_link_libraries(instr_kernels PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog OpenMP::OpenMP_CXX
   BLAS::BLAS)
 target_compile_definitions(instr_kernels PRIVATE PHASEBENCH_CONFIG_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}/configs"
+  PHASEBENCH_SOURCE_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}"
   PHASEBENCH_MODELS_DEFAULT="${PHASEBENCH_SOURCE_DIR}/models")

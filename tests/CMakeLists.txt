@@ -31,7 +31,7 @@ phasebench_test(reports_test SOURCES reports/panels_test.cpp LIBS phasebench::re
 phasebench_test(sparse_test SOURCES methods/omp_test.cpp methods/sparse_test.cpp LIBS phasebench::sparse phasebench::metrics)
 phasebench_test(lista_test SOURCES methods/lista_test.cpp LIBS phasebench::lista phasebench::lista_train phasebench::metrics)
 phasebench_test(bench_test SOURCES benchmark/harness_test.cpp LIBS phasebench::bench)
-add_dependencies(bench_test phasebench instr_kernels)
+add_dependencies(bench_test phasebench phasebench_torch instr_kernels)
 target_compile_definitions(bench_test PRIVATE PHASEBENCH_INSTR_KERNELS="$<TARGET_FILE:instr_kernels>")
 phasebench_test(render_test SOURCES render/render_test.cpp LIBS phasebench::render)
 phasebench_test(fcn_test SOURCES methods/fcn_test.cpp LIBS phasebench::fcn phasebench::simulate)

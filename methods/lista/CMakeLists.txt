@@ -1,8 +1,8 @@
 # Inference, fixed-point emulation and the restore plumbing: Eigen only.
-add_library(phasebench_lista src/network.cpp src/restore.cpp src/fixed_point.cpp)
+add_library(phasebench_lista src/network.cpp src/restore.cpp src/fixed_point.cpp src/methods.cpp)
 add_library(phasebench::lista ALIAS phasebench_lista)
 target_include_directories(phasebench_lista PUBLIC include)
-target_link_libraries(phasebench_lista PUBLIC phasebench::core phasebench::simulate phasebench::sparse Eigen3::Eigen
+target_link_libraries(phasebench_lista PUBLIC phasebench::core phasebench::simulate phasebench::sparse phasebench::method_api Eigen3::Eigen
   PRIVATE phasebench_warnings OpenMP::OpenMP_CXX)
 target_compile_definitions(phasebench_lista PRIVATE PHASEBENCH_MODELS_DEFAULT="${PHASEBENCH_SOURCE_DIR}/models")
 

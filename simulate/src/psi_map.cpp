@@ -138,4 +138,10 @@ Image depth_image(const Optics& optics, const PsiMap& m) {
   return img;
 }
 
+Image depth_from_psi_image(const Optics& optics, const Image& psi) {
+  Image z(psi.width, psi.height, {"Z"});
+  for (std::size_t i = 0; i < z.data.size(); ++i) z.data[i] = static_cast<float>(optics.depth_from_psi(psi.data[i]));
+  return z;
+}
+
 }  // namespace phasebench::simulate

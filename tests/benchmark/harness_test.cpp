@@ -8,7 +8,7 @@
 #include <random>
 
 #include "phasebench/benchmark/harness.h"
-#include "phasebench/benchmark/method.h"
+#include "phasebench/methods/registry.h"
 #include "phasebench/benchmark/regress.h"
 #include "phasebench/benchmark/stats.h"
 #include "phasebench/core/atomic_file.h"
@@ -154,8 +154,8 @@ TEST(Harness, SuiteValidationNamesTheField) {
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("suite.datasets[0].limt"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(make_method(json{{"method", "omp"}, {"strid", 2}}), UsageError);
-  EXPECT_THROW(make_method(json{{"method", "nope"}}), UsageError);
+  EXPECT_THROW(methods::make_method(json{{"method", "omp"}, {"strid", 2}}), UsageError);
+  EXPECT_THROW(methods::make_method(json{{"method", "nope"}}), UsageError);
 }
 
 // The hard-case suite through every built-in method, and the external example on three items: no

@@ -13,7 +13,6 @@
 #include <sstream>
 #include <thread>
 
-#include "phasebench/benchmark/method.h"
 #include "phasebench/benchmark/stats.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
@@ -23,6 +22,7 @@
 #include "phasebench/core/progress.h"
 #include "phasebench/metrics/depth_metrics.h"
 #include "phasebench/metrics/image_metrics.h"
+#include "phasebench/methods/registry.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/reports/plot.h"
 #include "phasebench/simulate/dataset.h"
@@ -31,6 +31,10 @@
 namespace phasebench::bench {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using methods::Method;
+using methods::MethodInput;
+using methods::MethodOutput;
+using methods::Task;
 
 Suite parse_suite(const json& j) {
   if (!j.is_object()) throw UsageError("suite: expected a JSON object");
@@ -283,8 +287,8 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
       textured.push_back(texture_mask(truths.back().aif));
     }
     std::map<std::string, std::vector<Image>> samples;  // method -> first items' outputs
-    for (const json& mspec : suite.methods) {
-      std::unique_ptr<Method> method = make_method(mspec);
+    for (std::size_t mi = 0; mi < suite.methods.size(); ++mi) {
+      std::unique_ptr<Method> method = methods::make_method(suite.methods[mi], "suite.methods[" + std::to_string(mi) + "]");
       if (const std::string why = method->unsuitable(cam); !why.empty()) {
         skipped.push_back({{"dataset", ds}, {"method", method->id()}, {"reason", why}});
         spdlog::info("{} on {}: skipped, {}", method->id(), ds, why);

@@ -6,6 +6,7 @@
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/json_fields.h"
+#include "phasebench/core/paths.h"
 #include "phasebench/core/sha256.h"
 
 namespace phasebench::fcn {
@@ -116,7 +117,28 @@ std::vector<torch::Tensor> DepthNetImpl::pretrained_parameters() {
   return p;
 }
 
-fs::path default_model_dir() { return fs::path(PHASEBENCH_MODELS_DEFAULT) / "fcn" / "default"; }
+fs::path default_model_dir() { return models_dir() / "fcn" / "default"; }
+
+std::string unsuitable_camera(const DepthModel& m, const simulate::CameraConfig& camera) {
+  auto optics = [](const simulate::CameraConfig& c) {
+    json j = c.to_json();
+    j.erase("name");
+    j.erase("psf");
+    for (const char* k : {"noise", "width_px", "height_px"}) j["sensor"].erase(k);
+    return j;
+  };
+  const json a = optics(m.camera), b = optics(camera);
+  if (a == b) return {};
+  std::string fields;
+  for (const auto& op : json::diff(a, b)) {
+    std::string path = op.value("path", std::string());
+    if (!path.empty() && path[0] == '/') path = path.substr(1);
+    for (char& ch : path)
+      if (ch == '/') ch = '.';
+    if (fields.find(path) == std::string::npos) fields += (fields.empty() ? "" : ", ") + path;
+  }
+  return "the model was trained for another camera (" + camera.name + " differs in " + fields + ")";
+}
 
 void save_model(const DepthModel& m, const fs::path& dir) {
   fs::create_directories(dir);

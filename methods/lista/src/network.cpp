@@ -7,6 +7,7 @@
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/npy.h"
+#include "phasebench/core/paths.h"
 #include "phasebench/core/sha256.h"
 
 namespace phasebench::lista {
@@ -244,9 +245,6 @@ Network load_network(const fs::path& dir) {
   return n;
 }
 
-fs::path default_models_dir() {
-  const char* e = std::getenv("PHASEBENCH_MODELS");
-  return fs::path(e ? e : PHASEBENCH_MODELS_DEFAULT) / "lista";
-}
+fs::path default_models_dir() { return models_dir() / "lista"; }
 
 }  // namespace phasebench::lista

@@ -51,5 +51,8 @@ PsiMap constant_psi_map(const CameraConfig& cfg, int width, int height, double p
 // (channel "Z"; +inf for background).
 Image psi_image(const CameraConfig& cfg, const PsiMap& m);
 Image depth_image(const Optics& optics, const PsiMap& m);
+// Depth in metres (channel "Z", Eq. 68) of every pixel of a Psi image (an estimate, say): +inf at and
+// beyond Psi_infinity, NaN where the Psi is NaN.
+Image depth_from_psi_image(const Optics& optics, const Image& psi);
 
 }  // namespace phasebench::simulate

@@ -56,6 +56,11 @@ struct DepthModel {
   bool continuous = false;
   nlohmann::json provenance;
 };
+// Non-empty: why the model cannot read raws of `camera` (the one rule, used wherever a model meets
+// a camera): a model reads only raws imaged through the optics it was trained for, so any difference
+// in lens, sensor sampling, CFA, wavelengths, mask, aberrations or Psi grid is named. The sensor's
+// noise and size and the PSF sampling settings may differ.
+std::string unsuitable_camera(const DepthModel& m, const simulate::CameraConfig& camera);
 void save_model(const DepthModel& m, const std::filesystem::path& dir);
 DepthModel load_model(const std::filesystem::path& dir);  // checks the SHA-256; clear errors
 std::filesystem::path default_model_dir();                // the source tree's models/fcn/default

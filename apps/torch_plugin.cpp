@@ -1,0 +1,47 @@
+// libphasebench_torch.so: everything of the CLI that needs LibTorch, loaded on first use (loading
+// LibTorch costs 0.6 s, which commands that never train or run a network should not pay).
+//   phasebench_register_methods  the FCN methods (the registry calls it when an fcn method is made)
+//   phasebench_torch_command     train lista, train fcn, fcn evaluate (cmd_train.cpp calls it)
+#include <string>
+
+#include "phasebench/core/error.h"
+#include "phasebench/methods/fcn/evaluate.h"
+#include "phasebench/methods/fcn/methods.h"
+#include "phasebench/methods/fcn/train.h"
+#include "phasebench/methods/lista/train.h"
+#include "torch_plugin.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace phasebench;
+
+extern "C" void phasebench_register_methods(methods::Registry& r) { fcn::register_fcn_methods(r); }
+
+extern "C" void phasebench_torch_command(const std::string& command, const json& a, json& result) {
+  if (command == "train lista") {
+    const lista::ListaTrainSpec spec = lista::load_lista_train_spec(a.at("spec").get<std::string>());
+    lista::TrainReport rep;
+    const lista::Network net = lista::train_lista(spec, a.at("out").get<std::string>(), a.at("work").get<std::string>(), &rep);
+    result = {{"out", a.at("out")},
+              {"layers", net.layers()},
+              {"code_size", net.code_size()},
+              {"initial_validation_loss", rep.val_loss.front()},
+              {"final_validation_loss", rep.val_loss.back()},
+              {"train_loss", rep.train_loss},
+              {"val_loss", rep.val_loss},
+              {"steps", rep.steps},
+              {"seconds", rep.seconds}};
+  } else if (command == "train fcn") {
+    const fcn::FcnTrainSpec spec = fcn::load_fcn_train_spec(a.at("spec").get<std::string>());
+    const fcn::DepthModel m = fcn::train_fcn(spec, a.at("out").get<std::string>(), fs::path(a.at("work").get<std::string>()) / spec.name);
+    result = {{"out", a.at("out")}, {"training", m.provenance}};
+  } else if (command == "fcn evaluate") {
+    const std::string model = a.at("model").get<std::string>();
+    fcn::DepthModel m = fcn::load_model(model.empty() ? fcn::default_model_dir() : fs::path(model));
+    const fcn::FcnEvaluation ev = fcn::evaluate_fcn(m, a.at("images").get<std::string>(), a.at("split").get<std::string>());
+    fcn::write_evaluation(ev, m.camera, a.at("out").get<std::string>(), m.continuous ? "FCN (continuous)" : "FCN (discrete)");
+    result = ev.to_json();
+  } else {
+    throw Error("libphasebench_torch: unknown command " + command);
+  }
+}

@@ -1,0 +1,6 @@
+# Baselines: demosaic, Wiener deconvolution told Psi, a constant-Psi guess.
+add_library(phasebench_baseline src/wiener.cpp src/methods.cpp)
+add_library(phasebench::baseline ALIAS phasebench_baseline)
+target_include_directories(phasebench_baseline PUBLIC include)
+target_link_libraries(phasebench_baseline PUBLIC phasebench::method_api PRIVATE phasebench_warnings opencv_core)
+target_include_directories(phasebench_baseline PRIVATE ${OpenCV_INCLUDE_DIRS})

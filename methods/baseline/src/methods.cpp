@@ -1,0 +1,84 @@
+// Registers demosaic, wiener-psi and constant-psi (methods/baseline).
+#include "phasebench/methods/baseline/methods.h"
+
+#include <optional>
+
+#include "phasebench/core/error.h"
+#include "phasebench/methods/baseline/wiener.h"
+#include "phasebench/simulate/sensor.h"
+
+namespace phasebench::baseline {
+using namespace methods;
+using nlohmann::json;
+
+namespace {
+class Demosaic : public MethodBase {
+ public:
+  explicit Demosaic(std::string id) : MethodBase(std::move(id), Task::Restore, false, json::object()) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics&) override { cfa_ = c.sensor.cfa; }
+  MethodOutput run(const MethodInput& in) override {
+    MethodOutput o;
+    o.rgb = simulate::demosaic(in.raw, cfa_);
+    return o;
+  }
+
+ private:
+  simulate::Cfa cfa_ = simulate::Cfa::RGGB;
+};
+
+// Demosaic, then Wiener deconvolution with the PSF at the image's true (median) Psi.
+class WienerPsi : public MethodBase {
+ public:
+  explicit WienerPsi(std::string id) : MethodBase(std::move(id), Task::Restore, true, json::object()) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
+    cfg_ = c;
+    optics_ = &o;
+  }
+  MethodOutput run(const MethodInput& in) override {
+    if (!in.psi_truth) throw Error(id_ + ": needs the true Psi");
+    const double psi = median_psi(*in.psi_truth);
+    std::vector<simulate::Kernel> psf;
+    for (int c = 0; c < 3; ++c) psf.push_back(optics_->channel_psf(c, psi));
+    MethodOutput o;
+    o.rgb = wiener_deconvolve(simulate::demosaic(in.raw, cfg_.sensor.cfa), psf, cfg_.sensor.noise.awgn_sigma_dn / 255.0);
+    return o;
+  }
+
+ private:
+  simulate::CameraConfig cfg_;
+  const simulate::Optics* optics_ = nullptr;
+};
+
+class ConstantPsi : public MethodBase {
+ public:
+  ConstantPsi(std::string id, std::optional<double> psi)
+      : MethodBase(std::move(id), Task::Depth, false, psi ? json{{"psi", *psi}} : json::object()), psi_(psi) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics&) override {
+    if (!psi_) psi_ = 0.5 * (c.psi_min + c.psi_max);  // the middle of the working range
+  }
+  MethodOutput run(const MethodInput& in) override {
+    MethodOutput o;
+    o.psi = Image(in.raw.width, in.raw.height, {"Psi"}, static_cast<float>(*psi_));
+    return o;
+  }
+
+ private:
+  std::optional<double> psi_;
+};
+}  // namespace
+
+void register_baseline_methods(Registry& r) {
+  r.add("demosaic", Task::Restore, "OpenCV edge-aware demosaic only (the raw input of Table 2)",
+        [](const std::string& id, JsonFields&) { return std::make_unique<Demosaic>(id); });
+  r.add("wiener-psi", Task::Restore, "demosaic, then per-channel Wiener deconvolution at the image's median true Psi (told Psi)",
+        [](const std::string& id, JsonFields&) { return std::make_unique<WienerPsi>(id); });
+  r.add("constant-psi", Task::Depth, "a constant Psi guess (default: the middle of the camera's range)",
+        [](const std::string& id, JsonFields& o) {
+          std::optional<double> psi;
+          if (o.has("psi")) psi = o.number("psi", -1000, 1000);
+          else o.raw("psi");
+          return std::make_unique<ConstantPsi>(id, psi);
+        });
+}
+
+}  // namespace phasebench::baseline

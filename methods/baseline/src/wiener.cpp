@@ -1,0 +1,47 @@
+#include "phasebench/methods/baseline/wiener.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+
+#include "phasebench/core/error.h"
+
+namespace phasebench::baseline {
+
+Image wiener_deconvolve(const Image& rgb_in, const std::vector<simulate::Kernel>& psf, double sigma) {
+  if (int(psf.size()) < rgb_in.channels) throw Error("wiener_deconvolve: one PSF per channel is needed");
+  Image rgb = rgb_in;
+  for (int c = 0; c < rgb.channels; ++c) {
+    const simulate::Kernel& k = psf[std::size_t(c)];
+    const int r = k.size / 2, w = rgb.width, h = rgb.height;
+    cv::Mat img(h, w, CV_32F, rgb.plane(c)), padded;
+    cv::copyMakeBorder(img, padded, r, r, r, r, cv::BORDER_REFLECT_101);
+    const int W = cv::getOptimalDFTSize(padded.cols), H = cv::getOptimalDFTSize(padded.rows);
+    cv::Mat canvas = cv::Mat::zeros(H, W, CV_64F), kern = cv::Mat::zeros(H, W, CV_64F);
+    padded.convertTo(canvas(cv::Rect(0, 0, padded.cols, padded.rows)), CV_64F);
+    // The kernel centred at the origin (wrapped), so the product is a convolution without shift.
+    for (int y = 0; y < k.size; ++y)
+      for (int x = 0; x < k.size; ++x) kern.at<double>((y - r + H) % H, (x - r + W) % W) = k.at(x, y);
+    cv::Scalar mu, sd;
+    cv::meanStdDev(img, mu, sd);
+    const double nsr = sigma * sigma / std::max(1e-12, sd[0] * sd[0]);
+    cv::Mat fy, fh;
+    cv::dft(canvas, fy, cv::DFT_COMPLEX_OUTPUT);
+    cv::dft(kern, fh, cv::DFT_COMPLEX_OUTPUT);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        auto& Y = fy.at<cv::Vec2d>(y, x);
+        const auto& Hk = fh.at<cv::Vec2d>(y, x);
+        const double den = Hk[0] * Hk[0] + Hk[1] * Hk[1] + nsr;
+        const double re = (Hk[0] * Y[0] + Hk[1] * Y[1]) / den, im = (Hk[0] * Y[1] - Hk[1] * Y[0]) / den;
+        Y = {re, im};
+      }
+    cv::Mat out;
+    cv::idft(fy, out, cv::DFT_REAL_OUTPUT | cv::DFT_SCALE);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) rgb.at(x, y, c) = static_cast<float>(std::clamp(out.at<double>(y + r, x + r), 0.0, 1.0));
+  }
+  return rgb;
+}
+
+}  // namespace phasebench::baseline

@@ -1,0 +1,164 @@
+// Registers omp, omp-psi and sparse-depth (methods/sparse). Defaults come from the options structs.
+#include "phasebench/methods/sparse/methods.h"
+
+#include <cmath>
+#include <map>
+
+#include "phasebench/core/error.h"
+#include "phasebench/core/paths.h"
+#include "phasebench/methods/sparse/depth.h"
+#include "phasebench/methods/sparse/edof.h"
+
+namespace phasebench::sparse {
+using namespace methods;
+using nlohmann::json;
+
+std::vector<double> default_depth_psis() { return {-4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}; }
+
+namespace {
+// What every sparse method reads: the dictionary and how its atoms are blurred.
+struct DictionaryChoice {
+  std::filesystem::path dir;
+  bool context = true;  // learned context blur (else zero-context)
+  static DictionaryChoice read(JsonFields& o) {
+    DictionaryChoice d;
+    d.dir = o.has("dictionary") ? std::filesystem::path(o.string("dictionary")) : default_dictionary_dir();
+    if (!o.has("dictionary")) o.raw("dictionary");
+    d.context = o.string("atom_blur", {"context", "zero"}, "context") == "context";
+    return d;
+  }
+  json describe() const { return {{"dictionary", repo_relative(dir)}, {"atom_blur", context ? "context" : "zero"}}; }
+  Dictionary load(ContextTraining* context_out) const {
+    Dictionary d = load_dictionary(dir);
+    if (context) *context_out = context_from_dictionary(d);
+    return d;
+  }
+};
+
+json merged(json a, const json& b) {
+  a.update(b);
+  return a;
+}
+
+class Omp : public MethodBase {
+ public:
+  Omp(std::string id, bool told, std::vector<double> psis, EdofOptions eo, DictionaryChoice dict)
+      : MethodBase(std::move(id), Task::Restore, told,
+                   merged(told ? json{{"stride", eo.stride}, {"max_atoms", eo.max_atoms}}
+                               : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
+                          dict.describe())),
+        psis_(std::move(psis)), eo_(eo), dict_(std::move(dict)) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
+    sharp_ = dict_.load(&context_);
+    optics_ = &o;
+    eo_.noise_sigma_dn = c.sensor.noise.awgn_sigma_dn;
+    if (!told_) {
+      MultiFocusOptions mo;
+      mo.psis = psis_;
+      mo.context = context_;
+      blind_ = std::make_unique<MultiFocusDictionary>(sharp_, o, mo);
+    }
+  }
+  void prepare_item(const MethodInput& in) override {
+    if (told_) told_dictionary(in);
+  }
+  MethodOutput run(const MethodInput& in) override {
+    EdofStats st;
+    MethodOutput o;
+    const MultiFocusDictionary& d = told_ ? told_dictionary(in) : *blind_;
+    o.rgb = restore_edof(in.raw, d, eo_, &st);
+    o.stats = {{"psis", d.psis()}, {"patches", st.patches}, {"mean_atoms", st.mean_atoms}, {"sub_usage", st.sub_usage},
+               {"dropped_atoms", d.dropped_atoms()}, {"seconds", st.seconds}};
+    return o;
+  }
+
+ private:
+  // Told: the sub-dictionary of the image's median true Psi (rounded to 0.1), built once per value.
+  const MultiFocusDictionary& told_dictionary(const MethodInput& in) {
+    if (!in.psi_truth) throw Error(id_ + ": needs the true Psi");
+    const double psi = std::round(median_psi(*in.psi_truth) * 10) / 10;
+    auto it = told_dicts_.find(psi);
+    if (it == told_dicts_.end()) {
+      MultiFocusOptions mo;
+      mo.psis = {psi};
+      mo.context = context_;
+      it = told_dicts_.emplace(psi, std::make_unique<MultiFocusDictionary>(sharp_, *optics_, mo)).first;
+    }
+    return *it->second;
+  }
+  std::vector<double> psis_;
+  EdofOptions eo_;
+  DictionaryChoice dict_;
+  Dictionary sharp_;
+  ContextTraining context_;
+  const simulate::Optics* optics_ = nullptr;
+  std::unique_ptr<MultiFocusDictionary> blind_;
+  std::map<double, std::unique_ptr<MultiFocusDictionary>> told_dicts_;
+};
+
+class SparseDepthMethod : public MethodBase {
+ public:
+  SparseDepthMethod(std::string id, std::vector<double> psis, SparseDepthOptions so, DictionaryChoice dict)
+      : MethodBase(std::move(id), Task::Depth, false,
+                   merged(json{{"psis", psis}, {"stride", so.stride}, {"max_atoms", so.max_atoms}, {"smooth_px", so.smooth_sigma_px},
+                               {"min_texture", so.min_texture}},
+                          dict.describe())),
+        psis_(std::move(psis)), so_(so), dict_(std::move(dict)) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
+    ContextTraining context;
+    const Dictionary d = dict_.load(&context);
+    MultiFocusOptions mo;
+    mo.psis = psis_;
+    mo.context = context;
+    dict_obj_ = std::make_unique<MultiFocusDictionary>(d, o, mo);
+    so_.noise_sigma_dn = c.sensor.noise.awgn_sigma_dn;
+  }
+  MethodOutput run(const MethodInput& in) override {
+    const SparseDepth r = estimate_sparse_depth(in.raw, *dict_obj_, so_);
+    MethodOutput o;
+    o.psi = r.psi;
+    o.confidence = r.confidence;
+    o.stats = {{"psis", psis_}, {"filled_fraction", r.filled_fraction}, {"seconds", r.seconds}};
+    return o;
+  }
+
+ private:
+  std::vector<double> psis_;
+  SparseDepthOptions so_;
+  DictionaryChoice dict_;
+  std::unique_ptr<MultiFocusDictionary> dict_obj_;
+};
+
+EdofOptions edof_options(JsonFields& o) {
+  EdofOptions eo;
+  eo.stride = o.integer("stride", 1, 8, eo.stride);
+  eo.max_atoms = o.integer("max_atoms", 1, 64, eo.max_atoms);
+  return eo;
+}
+}  // namespace
+
+void register_sparse_methods(Registry& r) {
+  r.add("omp", Task::Restore, "blind sparse EDOF: Batch-OMP over the multi-focus Bayer dictionary (Sec. 4.3-4.4)",
+        [](const std::string& id, JsonFields& o) {
+          auto psis = o.grid("psis", -1000, 1000, MultiFocusOptions{}.psis);
+          const EdofOptions eo = edof_options(o);
+          return std::make_unique<Omp>(id, false, std::move(psis), eo, DictionaryChoice::read(o));
+        });
+  r.add("omp-psi", Task::Restore, "sparse EDOF with the sub-dictionary of the image's median true Psi (told Psi)",
+        [](const std::string& id, JsonFields& o) {
+          const EdofOptions eo = edof_options(o);
+          return std::make_unique<Omp>(id, true, std::vector<double>{}, eo, DictionaryChoice::read(o));
+        });
+  r.add("sparse-depth", Task::Depth, "depth by dictionary scoring: each patch coded per Psi sub-dictionary (Sec. 4.6)",
+        [](const std::string& id, JsonFields& o) {
+          SparseDepthOptions so;
+          auto psis = o.grid("psis", -1000, 1000, default_depth_psis());
+          so.stride = o.integer("stride", 1, 8, so.stride);
+          so.max_atoms = o.integer("max_atoms", 1, 256, so.max_atoms);
+          so.smooth_sigma_px = o.number("smooth_px", 0, 1000, so.smooth_sigma_px);
+          so.min_texture = o.number("min_texture", 0, 1e9, so.min_texture);
+          return std::make_unique<SparseDepthMethod>(id, std::move(psis), so, DictionaryChoice::read(o));
+        });
+}
+
+}  // namespace phasebench::sparse
