@@ -137,7 +137,7 @@ void reproduce_imaging(const fs::path& out, const std::string& camera) {
     const PsiMap m = constant_psi_map(cfg, aif.width, aif.height, 8);
     CaptureOptions co;
     co.imaging = occ;
-    const Capture cap = simulate_capture(aif, m, psfs, co, 5);
+    const Capture cap = simulate_capture(aif, m, psfs, psfs.optics().config().sensor, co, 5);
     write_image(out / "kodim05_psi8.png",
                 reports::shrink(reports::side_by_side({linear_to_srgb(aif), linear_to_srgb(cap.coded_rgb), linear_to_srgb(cap.preview)}), 2));
     notes["kodim05_psi8"] = {
@@ -171,7 +171,7 @@ void reproduce_imaging(const fs::path& out, const std::string& camera) {
     const PsiMap m = psi_map_from_psi(cfg, psi);
     CaptureOptions co;
     co.imaging = occ;
-    const Capture cap = simulate_capture(aif, m, psfs, co, 7);
+    const Capture cap = simulate_capture(aif, m, psfs, psfs.optics().config().sensor, co, 7);
     write_image(out / "planes.png", reports::shrink(reports::side_by_side({linear_to_srgb(aif), reports::false_colour(psi, cfg.psi_min, cfg.psi_max, 16),
                                                            linear_to_srgb(cap.preview)}), 2));
     notes["planes"] = {{"background", {{"source", "kodim03.png"}, {"psi", -3}, {"depth_m", optics.depth_from_psi(-3)}}},

@@ -85,7 +85,7 @@ void reproduce_lista(const fs::path& out, const std::string& camera, const fs::p
   for (std::size_t i = 0; i < files.size(); ++i) {
     const Image aif = read_linear_rgb(files[i]);
     const PsiMap map = constant_psi_map(cfg, aif.width, aif.height, 8);
-    const Capture cap = simulate_capture(aif, map, psfs, CaptureOptions{}, derive_seed(globals().seed, i));  // as reproduce sparse
+    const Capture cap = simulate_capture(aif, map, psfs, cfg.sensor, CaptureOptions{}, derive_seed(globals().seed, i));  // as reproduce sparse
     nlohmann::json row = {{"image", files[i].filename().string()}};
     std::size_t r = 0;
     auto put = [&](const Image& img, double secs) {
@@ -163,7 +163,7 @@ void reproduce_lista(const fs::path& out, const std::string& camera, const fs::p
   {
     const PlanesScene scene = fig36_planes_scene();
     const Image& aif = scene.aif;
-    const Capture cap = simulate_capture(aif, psi_map_from_psi(cfg, scene.psi), psfs, CaptureOptions{}, derive_seed(globals().seed, 1000));
+    const Capture cap = simulate_capture(aif, psi_map_from_psi(cfg, scene.psi), psfs, cfg.sensor, CaptureOptions{}, derive_seed(globals().seed, 1000));
     std::vector<std::pair<std::string, Image>> outs{{"raw_demosaiced", cap.preview}};
     if (with_omp) outs.push_back({"omp_blind", sparse::restore_edof(cap.raw, *blind, eo)});
     for (const auto& m : models)

@@ -104,7 +104,7 @@ void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::
     const Image aif = read_linear_rgb(files[i]);
     const PsiMap m = constant_psi_map(cfg, aif.width, aif.height, 8);
     CaptureOptions co;
-    const Capture cap = simulate_capture(aif, m, psfs, co, derive_seed(globals().seed, i));
+    const Capture cap = simulate_capture(aif, m, psfs, cfg.sensor, co, derive_seed(globals().seed, i));
     sparse::EdofStats sb, st;
     const Image rb = sparse::restore_edof(cap.raw, blind, eo, &sb);
     const Image rt = sparse::restore_edof(cap.raw, told, eo, &st);
@@ -157,7 +157,7 @@ void reproduce_sparse(const fs::path& out, const std::string& camera, const fs::
     const Image& psi = scene.psi;
     const PsiMap m = psi_map_from_psi(cfg, psi);
     CaptureOptions co;
-    const Capture cap = simulate_capture(aif, m, psfs, co, derive_seed(globals().seed, 1000));
+    const Capture cap = simulate_capture(aif, m, psfs, cfg.sensor, co, derive_seed(globals().seed, 1000));
     write_image(out / "fig36_planes_raw.png", cap.raw, {PixelType::UInt16});  // inputs for the CLI methods
     write_image(out / "fig36_planes_psi.exr", psi);
     sparse::EdofStats sb;

@@ -81,7 +81,7 @@ void register_simulate(CLI::App& app) {
       PsfCache psfs(optics);
       const std::uint64_t seed = globals().seed;
       spdlog::info("imaging {}x{} with {} Psi bins ({} model)", rgb.width, rgb.height, map.occupied_bins().size(), a->model);
-      const Capture cap = simulate_capture(rgb, map, psfs, co, seed);
+      const Capture cap = simulate_capture(rgb, map, psfs, cfg.sensor, co, seed);
       const auto meta = write_capture(a->out, cap, map, optics, co, seed, {{"inputs", inputs}});
       spdlog::info("wrote {} (PSFs {:.2f} s, blur {:.2f} s, sensor {:.2f} s)", a->out, cap.stats.psf_seconds,
                    cap.stats.blur_seconds, cap.sensor_seconds);

@@ -65,7 +65,7 @@ void BM_RestoreKodak(benchmark::State& state) {
   static const Image raw = [] {
     const Image aif = read_linear_rgb(std::filesystem::path(PHASEBENCH_SHARED_DATA) / "kodak" / "kodim05.png");
     simulate::PsfCache psfs(optics);
-    return simulate::simulate_capture(aif, simulate::constant_psi_map(optics.config(), aif.width, aif.height, 8), psfs, {}, 1)
+    return simulate::simulate_capture(aif, simulate::constant_psi_map(optics.config(), aif.width, aif.height, 8), psfs, optics.config().sensor, {}, 1)
         .raw;
   }();
   EdofOptions eo;

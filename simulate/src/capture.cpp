@@ -7,17 +7,16 @@
 
 namespace phasebench::simulate {
 
-Capture simulate_capture(const Image& rgb, const PsiMap& map, PsfCache& psfs, const CaptureOptions& opt,
+Capture simulate_capture(const Image& rgb, const PsiMap& map, PsfCache& psfs, const Sensor& sensor, const CaptureOptions& opt,
                          std::uint64_t seed) {
-  const auto& cfg = psfs.optics().config();
   Capture cap;
   cap.coded_rgb = form_coded_image(rgb, map, psfs, opt.imaging, &cap.stats);
   if (opt.write_aif) cap.aif = rgb;
   const auto t0 = std::chrono::steady_clock::now();
-  Noise noise = cfg.sensor.noise;
+  Noise noise = sensor.noise;
   if (!opt.noise) noise = Noise{0, 0, 0};
-  cap.raw = sensor_readout(mosaic(cap.coded_rgb, cfg.sensor.cfa), noise, cfg.sensor.bit_depth, seed);
-  if (opt.write_preview && rgb.width >= 2 && rgb.height >= 2) cap.preview = demosaic(cap.raw, cfg.sensor.cfa);
+  cap.raw = sensor_readout(mosaic(cap.coded_rgb, sensor.cfa), noise, sensor.bit_depth, seed);
+  if (opt.write_preview && rgb.width >= 2 && rgb.height >= 2) cap.preview = demosaic(cap.raw, sensor.cfa);
   cap.sensor_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cap;
 }

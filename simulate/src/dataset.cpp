@@ -239,16 +239,9 @@ json capture_item(const fs::path& dir, const Image& rgb, const PsiMap& map, cons
   co.imaging.model = s.model;
   co.noise = noise;
   co.record_timings = false;
-  Capture cap;
-  if (noise_override) {
-    CameraConfig cfg = optics.config();
-    cfg.sensor.noise = *noise_override;
-    Optics o2(cfg);
-    PsfCache p2(o2);
-    cap = simulate_capture(rgb, map, p2, co, seed);
-  } else {
-    cap = simulate_capture(rgb, map, psfs, co, seed);
-  }
+  Sensor sensor = optics.config().sensor;
+  if (noise_override) sensor.noise = *noise_override;  // same optics: the cached PSFs serve
+  const Capture cap = simulate_capture(rgb, map, psfs, sensor, co, seed);
   if (noise_override) extra["noise_override"] = {{"awgn_sigma_dn", noise_override->awgn_sigma_dn}};
   write_capture(dir, cap, map, optics, co, seed, extra);
   return extra;
@@ -675,6 +668,32 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
   rep.bytes = bytes;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;
+}
+
+DatasetRef DatasetRef::read(JsonFields& f) {
+  DatasetRef r;
+  r.dir = f.string("dir");
+  if (f.has("spec")) r.spec = f.string("spec");
+  else f.raw("spec");
+  return r;
+}
+
+json ensure_dataset(const DatasetRef& ref) {
+  const fs::path mf = ref.dir / "manifest.json";
+  if (!fs::exists(mf)) {
+    if (ref.spec.empty())
+      throw UsageError("dataset " + ref.dir.string() + ": not built (no manifest.json) and no spec says how to build it");
+    spdlog::info("building dataset {} from {}", ref.dir.string(), ref.spec.string());
+    build_dataset(load_dataset_spec(ref.spec), ref.dir);
+  }
+  json m = load_json_file(mf.string());
+  if (!ref.spec.empty() && m.contains("spec")) {
+    const json want = load_dataset_spec(ref.spec).resolved;
+    if (m["spec"] != want)
+      throw UsageError("dataset " + ref.dir.string() + " was built from another spec than " + ref.spec.string() +
+                       " (its manifest.json records the one it was built from); delete the folder to rebuild it");
+  }
+  return m;
 }
 
 VerifyReport verify_dataset(const fs::path& dir) {

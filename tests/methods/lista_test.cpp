@@ -49,7 +49,7 @@ const sparse::MultiFocusDictionary& small_dictionary(std::vector<double> psis) {
 simulate::Capture capture(const std::string& file, int x0, int y0, int w, int h, double psi, std::uint64_t seed) {
   static simulate::PsfCache psfs(kowa());
   const Image aif = crop(read_linear_rgb(kShared / "kodak" / file), x0, y0, w, h);
-  return simulate::simulate_capture(aif, simulate::constant_psi_map(kowa().config(), w, h, psi), psfs, {}, seed);
+  return simulate::simulate_capture(aif, simulate::constant_psi_map(kowa().config(), w, h, psi), psfs, kowa().config().sensor, {}, seed);
 }
 
 Eigen::MatrixXf some_patches(const Image& raw, int stride) {

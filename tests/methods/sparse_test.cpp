@@ -279,7 +279,7 @@ Scene capture(const Image& aif, const Image& psi, std::uint64_t seed) {
   const simulate::Optics optics(kowa());
   simulate::PsfCache psfs(optics);
   const auto m = simulate::psi_map_from_psi(optics.config(), psi);
-  const auto cap = simulate::simulate_capture(aif, m, psfs, {}, seed);
+  const auto cap = simulate::simulate_capture(aif, m, psfs, optics.config().sensor, {}, seed);
   return {aif, cap.raw, cap.preview, psi};
 }
 

@@ -18,13 +18,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-void ensure_dataset(const fs::path& dir, const fs::path& spec) {
-  if (fs::exists(dir / "manifest.json")) return;
-  if (spec.empty()) throw UsageError("dataset " + dir.string() + ": not built and no spec names how to build it");
-  spdlog::info("building dataset {} from {}", dir.string(), spec.string());
-  simulate::build_dataset(simulate::load_dataset_spec(spec), dir);
-}
-
 json confusion_summary(const metrics::ConfusionMatrix& cm) { return {{"top1", cm.top1()}, {"within1", cm.within(1)}, {"count", cm.total()}}; }
 
 void plot_losses(const fs::path& out, const std::string& title, const std::vector<std::pair<std::string, std::vector<double>>>& curves) {
@@ -70,7 +63,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
   json training = {{"spec", spec.resolved}, {"command", "phasebench train fcn --spec <spec> --out " + out.string()}};
 
   // Stage 1: the classifier with the mask learned (soft edges), then hardened on the learned mask.
-  ensure_dataset(spec.patches.dir, spec.patches.spec);
+  simulate::ensure_dataset(spec.patches);
   const PatchContexts train_ctx = load_contexts(spec.patches.dir, "train", spec.classifier.max_contexts);
   const PatchContexts test_ctx = load_contexts(spec.patches.dir, "test", spec.classifier.max_contexts);
   if (train_ctx.contexts.size(-1) < train_ctx.patch_px + spec.optics.kernel_px - 1)

@@ -123,8 +123,7 @@ FcnTrainSpec parse_fcn_train_spec(const json& j) {
   }
   {
     auto p = f.object("patches", true);
-    s.patches.dir = p->string("dir");
-    s.patches.spec = p->string("spec", {}, std::string());
+    s.patches = simulate::DatasetRef::read(*p);
     p->finish();
   }
   s.images_spec = f.string("images_spec", {}, std::string());

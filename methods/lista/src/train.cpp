@@ -331,11 +331,8 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
   if (!ds || !ds->is_array() || ds->empty()) config_fail("datasets", "expected a non-empty array of {dir, spec}");
   for (std::size_t i = 0; i < ds->size(); ++i) {
     JsonFields d((*ds)[i], "datasets[" + std::to_string(i) + "]");
-    DatasetRef r;
-    r.dir = d.string("dir");
-    r.spec = d.string("spec", {}, std::string());
+    s.datasets.push_back(simulate::DatasetRef::read(d));
     d.finish();
-    s.datasets.push_back(r);
   }
   if (auto p = f.object("pairs")) {
     s.pairs.stride = p->integer("stride", 2, 64, 4);
@@ -412,12 +409,7 @@ Network initial_network(const ListaTrainSpec& spec) {
 }
 
 Network train_lista(const ListaTrainSpec& spec, const fs::path& out, const fs::path& work, TrainReport* report) {
-  for (const auto& d : spec.datasets)
-    if (!fs::exists(d.dir / "manifest.json")) {
-      if (d.spec.empty()) throw UsageError("dataset " + d.dir.string() + ": not built and the spec names no dataset spec");
-      spdlog::info("building dataset {} from {}", d.dir.string(), d.spec.string());
-      simulate::build_dataset(simulate::load_dataset_spec(d.spec), d.dir);
-    }
+  for (const auto& d : spec.datasets) simulate::ensure_dataset(d);
   spdlog::info("LISTA {}: ISTA start from {} ({} Psi x {} atoms, T = {})", spec.name, spec.dictionary.string(), spec.psis.size(),
                spec.atoms_per_psi, spec.layers);
   const Network init = initial_network(spec);

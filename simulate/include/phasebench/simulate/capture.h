@@ -31,8 +31,10 @@ struct Capture {
   double sensor_seconds = 0;
 };
 
-Capture simulate_capture(const Image& rgb_linear, const PsiMap& map, PsfCache& psfs, const CaptureOptions& opt,
-                         std::uint64_t seed);
+// `sensor` is passed on its own (not read from the PSF cache's camera) so that a capture with other
+// noise, bit depth or CFA reuses the cached PSFs of the same optics.
+Capture simulate_capture(const Image& rgb_linear, const PsiMap& map, PsfCache& psfs, const Sensor& sensor,
+                         const CaptureOptions& opt, std::uint64_t seed);
 
 // Writes raw.png (16-bit mosaic), aif.exr, coded_rgb.exr, psi.exr, labels.png, depth.exr, valid.png (when
 // some pixels are invalid), preview.png (sRGB) and, last, meta.json (what made them and what they

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "phasebench/core/image.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/simulate/camera.h"
 #include "phasebench/simulate/imaging.h"
 
@@ -69,6 +70,17 @@ struct BuildReport {
   std::size_t files = 0, bytes = 0;
 };
 BuildReport build_dataset(const DatasetSpec& spec, const std::filesystem::path& out);
+
+// A dataset named by a suite or a training spec: its folder, and the spec it is built from when the
+// folder holds no manifest yet. JSON: {"dir": "...", "spec": "..."} (spec optional).
+struct DatasetRef {
+  std::filesystem::path dir, spec;
+  static DatasetRef read(JsonFields& f);  // reads "dir" and "spec" (finish() is the caller's)
+};
+// The dataset's manifest, building the set from its spec first when it is missing. A built set whose
+// manifest records another resolved spec than `ref.spec` is refused: the numbers would not be the
+// spec's.
+nlohmann::json ensure_dataset(const DatasetRef& ref);
 
 struct VerifyReport {
   std::size_t files_checked = 0;

@@ -18,12 +18,9 @@
 #include "phasebench/methods/fcn/optics_layer.h"
 #include "phasebench/metrics/classification.h"
 #include "phasebench/simulate/camera.h"
+#include "phasebench/simulate/dataset.h"
 
 namespace phasebench::fcn {
-
-struct DatasetRef {
-  std::filesystem::path dir, spec;  // spec builds dir when it has no manifest
-};
 
 struct ClassifierOptions {
   int epochs = 10, batch = 128, harden_epochs = 2;
@@ -53,7 +50,7 @@ struct FcnTrainSpec {
   NetSpec network;
   OpticsLayerOptions optics;      // edge_width > 0 learns the mask
   bool learn_mask = true;
-  DatasetRef patches;             // kind patches with context_px >= kernel_px / 2
+  simulate::DatasetRef patches;             // kind patches with context_px >= kernel_px / 2
   std::filesystem::path images_spec;  // kind images: its sources are the renders; camera replaced by the learned one
   ClassifierOptions classifier;
   FcnOptions fcn;

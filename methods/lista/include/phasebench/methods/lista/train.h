@@ -18,6 +18,7 @@
 
 #include "phasebench/methods/lista/network.h"
 #include "phasebench/simulate/camera.h"
+#include "phasebench/simulate/dataset.h"
 
 namespace phasebench::lista {
 
@@ -80,9 +81,6 @@ Network train_network(const Network& init, const TrainingPairs& train, const Tra
                       TrainReport* report = nullptr);
 
 // The JSON spec of `phasebench train lista` (every field validated, messages naming it).
-struct DatasetRef {
-  std::filesystem::path dir, spec;  // built from `spec` when `dir` has no manifest
-};
 struct ListaTrainSpec {
   std::string name;
   simulate::CameraConfig camera;
@@ -92,7 +90,7 @@ struct ListaTrainSpec {
   int layers = 4;
   Output output = Output::Rgb;
   double lambda = 0.01;
-  std::vector<DatasetRef> datasets;
+  std::vector<simulate::DatasetRef> datasets;  // built from their spec when missing
   PairOptions pairs;
   TrainOptions train;
   nlohmann::json resolved;  // the spec with every default filled in
