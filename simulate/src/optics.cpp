@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <numeric>
 
 #include "phasebench/core/error.h"
@@ -68,9 +69,11 @@ struct HankelTable {
   Eigen::MatrixXd K;  // n_r x n_rho
 };
 
+// Keyed by the exact bytes of everything a table holds: wavelength, length scale, half size and
+// the radial nodes (which follow the ring edges, so two masks never share a table).
 struct TableCache {
   std::mutex mu;
-  std::map<std::tuple<long long, int, int>, std::shared_ptr<const HankelTable>> tables;
+  std::map<std::string, std::shared_ptr<const HankelTable>> tables;
 };
 }  // namespace
 
@@ -261,7 +264,11 @@ void Optics::pixel_kernel_symmetric(double lambda_nm, double psi, int half, std:
   // more nodes and gets its own table.
   const double psi_abs = std::max({std::fabs(cfg_.psi_min), std::fabs(cfg_.psi_max), std::fabs(psi)});
   const RadialNodes nodes = radial_nodes(lambda_nm, r_max, psi_abs);
-  const auto key = std::make_tuple((long long)std::llround(lambda_nm * 1e6 + s * 1e3), half, int(nodes.rho.size()));
+  std::string key(reinterpret_cast<const char*>(&lambda_nm), sizeof(double));
+  key.append(reinterpret_cast<const char*>(&s), sizeof(double));
+  key.append(reinterpret_cast<const char*>(&half), sizeof(int));
+  key.append(reinterpret_cast<const char*>(nodes.rho.data()), nodes.rho.size() * sizeof(double));
+  key.append(reinterpret_cast<const char*>(nodes.weight.data()), nodes.weight.size() * sizeof(double));
   std::shared_ptr<const HankelTable> tab;
   {
     std::lock_guard lk(cache().mu);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
 
 #include "phasebench/core/error.h"
@@ -102,10 +103,87 @@ TEST(Optics, HankelPathEqualsMatrixFourierTransform) {
         den += a.v[i] * a.v[i];
       }
       // The MFT is a midpoint rule on a pupil grid with phase steps <= pi/32 (error ~4e-4); the
-      // Hankel path matches a brute-force polar quadrature to 1e-6.
+      // Hankel path against a brute-force 2-D pupil quadrature: HankelPsfEqualsBruteForcePupilQuadrature.
       EXPECT_LT(std::sqrt(num / den), 1e-3) << "psi " << psi << " channel " << c;
       std::printf("psi %5.1f channel %d: relative L2 difference %.2e\n", psi, c, std::sqrt(num / den));
     }
+}
+
+// An independent truth for the Hankel PSF: the coherent field at every pixel-quadrature point
+// straight from the 2-D pupil integral A(x, y) = int int P(rho, theta) exp(-i 2 pi rho (x cos theta +
+// y sin theta) / s) rho drho dtheta (Gauss-Legendre in rho split at the ring edges, the trapezoid
+// rule in theta, which is spectrally accurate for a periodic integrand), |A|^2 / (pi s^2), summed
+// with the pixel quadrature weights, over the channel's wavelengths. No Hankel table, radial grid,
+// interpolation or octant mirroring is shared with the production path. Two masks whose node counts
+// coincide are computed one after the other: a table cached for one must never serve the other.
+namespace {
+double brute_force_pixel(const Optics& o, int channel, double psi, int px, int py) {
+  const auto& cfg = o.config();
+  std::vector<double> edges{0.0};
+  for (double r : cfg.mask.radii)
+    if (r > edges.back() && r < 1) edges.push_back(r);
+  edges.push_back(1.0);
+  std::vector<double> gx, gw, qx, qw;
+  gauss_legendre(48, gx, gw);
+  const int q = o.pixel_quadrature_nodes();
+  gauss_legendre(q, qx, qw);
+  const int n_theta = 256;
+  double total = 0;
+  for (const auto& sample : o.spectrum(channel)) {
+    const double lam = sample.wavelength_nm, s = o.length_scale_px(lam);
+    // Pupil nodes and values (weights include rho drho dtheta).
+    std::vector<double> rho, w;
+    std::vector<std::complex<double>> p;
+    for (std::size_t e = 0; e + 1 < edges.size(); ++e)
+      for (std::size_t i = 0; i < gx.size(); ++i) {
+        const double r = edges[e] + 0.5 * (edges[e + 1] - edges[e]) * (gx[i] + 1);
+        rho.push_back(r);
+        w.push_back(0.5 * (edges[e + 1] - edges[e]) * gw[i] * r * (2 * M_PI / n_theta));
+        p.push_back(std::polar(1.0, o.pupil_phase(r, 0.0, psi, lam)));
+      }
+    double pixel = 0;
+    for (int a = 0; a < q; ++a)
+      for (int b = 0; b < q; ++b) {
+        const double x = px + 0.5 * qx[a], y = py + 0.5 * qx[b];
+        std::complex<double> acc = 0;
+        for (int t = 0; t < n_theta; ++t) {
+          const double th = 2 * M_PI * t / n_theta, proj = x * std::cos(th) + y * std::sin(th);
+          for (std::size_t j = 0; j < rho.size(); ++j) acc += w[j] * p[j] * std::polar(1.0, -2 * M_PI * rho[j] * proj / s);
+        }
+        pixel += 0.25 * qw[a] * qw[b] * std::norm(acc) / (M_PI * s * s);
+      }
+    total += sample.weight * pixel;
+  }
+  return total;
+}
+}  // namespace
+
+TEST(Optics, HankelPsfEqualsBruteForcePupilQuadrature) {
+  struct Case {
+    CameraConfig cfg;
+    double psi;
+  };
+  std::vector<Case> cases;
+  cases.push_back({clear(), 0.0});
+  cases.push_back({clear(), 5.5});
+  cases.push_back({load_camera("thesis-kowa"), 3.3});
+  cases.push_back({load_camera("thesis-kowa"), -4.0});
+  // Two masks used nowhere else, one after the other (the node counts of their panels agree).
+  cases.push_back({with_mask({0.43, 0.77, 1.0}, {6.2, 12.3}), 2.0});
+  cases.push_back({with_mask({0.47, 0.73, 1.0}, {6.2, 12.3}), 2.0});
+  for (const Case& c : cases) {
+    const Optics o(c.cfg);
+    const int size = 9, half = size / 2, ch = 1;
+    const Kernel k = o.channel_psf_raw(ch, c.psi, size);
+    const double peak = max_value(k);
+    double worst = 0;
+    for (const auto& [x, y] : std::vector<std::pair<int, int>>{{0, 0}, {1, 0}, {2, 1}, {3, 3}, {4, 0}, {4, 2}, {-3, 1}, {2, -4}}) {
+      const double ref = brute_force_pixel(o, ch, c.psi, x, y);
+      worst = std::max(worst, std::fabs(k.at(half + x, half + y) - ref) / peak);
+    }
+    EXPECT_LT(worst, 1e-5) << "radii[0] " << (c.cfg.mask.radii.empty() ? 0.0 : c.cfg.mask.radii[0]) << " psi " << c.psi;
+    std::printf("mask %s psi %4.1f: max |Hankel - brute force| / peak = %.2e\n", c.cfg.mask.radii.empty() ? "clear" : "rings", c.psi, worst);
+  }
 }
 
 TEST(Optics, AnalyticDerivativeEqualsCentralDifferences) {
