@@ -12,6 +12,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/npy.h"
+#include "phasebench/core/parallel.h"
 #include "phasebench/core/sha256.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/methods/sparse/patches.h"
@@ -179,6 +180,9 @@ std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const 
     }
     if (hit.size() == psis.size()) return hit;
   }
+  // One BLAS thread: the products' last bits would otherwise depend on the thread count (and on
+  // whatever else in the process set it), and the greedy coding below amplifies them (omp.cpp).
+  const BlasSingleThread one_blas_thread;
   ContextTraining t = given;
   if (t.images.empty() && !t.files.empty()) t.images = read_training_images(t.files);
   const int p = sharp.patch;

@@ -45,7 +45,7 @@ Eigen::MatrixXd remove_mosaic_dc(Eigen::MatrixXd& mosaic_patches, const std::vec
 // also kept on disk, beside the dictionary: `cache_dir`/<key>.npy (float64, exact), the key a SHA-256
 // of everything the atoms depend on (camera optics without its noise, the dictionary's atoms, these
 // options, the training files' SHA-256 and the Psi). A cache that cannot be written is skipped.
-constexpr const char* kContextBlurCacheVersion = "phasebench.context-blur/1";
+constexpr const char* kContextBlurCacheVersion = "phasebench.context-blur/2";
 struct ContextTraining {
   std::vector<Image> images;  // linear RGB, e.g. the dictionary's own training images ...
   std::vector<std::filesystem::path> files;  // ... or their files, read only when the cache misses
