@@ -1,6 +1,8 @@
 // K-SVD, patches, the multi-focus Bayer dictionary, EDOF restore and sparse depth.
 #include <gtest/gtest.h>
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -269,6 +271,28 @@ TEST(MultiFocus, ContextBlurDiskCacheIsExactAndKeyedByItsInputs) {
   for (const auto& f : fs::directory_iterator(dir)) files += f.path().extension() == ".npy";
   EXPECT_EQ(files, 1u);
   fs::remove_all(dir);
+}
+
+// Learned atoms are the same bytes whatever the BLAS thread count: OpenBLAS splits the long
+// products Z Z^T and Z Y^T (30 000 terms) over its threads and rounds them differently, which the
+// greedy pursuit downstream amplifies.
+TEST(MultiFocus, LearnedAtomsIndependentOfTheBlasThreadCount) {
+  auto set_blas = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (!set_blas) GTEST_SKIP() << "the BLAS is not OpenBLAS";
+  const simulate::Optics optics(kowa());
+  const Dictionary d = load_dictionary(kModel);
+  ContextTraining t = context_from_dictionary(d);
+  t.cache_dir.clear();
+  t.samples = 30000;  // the default: long enough for OpenBLAS to split the inner dimension
+  std::vector<Eigen::MatrixXd> runs;
+  for (int threads : {1, 2, 3}) {
+    set_blas(threads);
+    clear_learned_atoms_memory_cache();
+    runs.push_back(learn_blurred_atoms(d, optics, {6.0}, t)[0]);
+  }
+  set_blas(2);
+  EXPECT_EQ((runs[1] - runs[0]).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((runs[2] - runs[0]).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // --- restore and depth on simulated captures ---

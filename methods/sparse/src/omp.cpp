@@ -7,7 +7,6 @@
 #include <string>
 
 #include "phasebench/core/error.h"
-#include "phasebench/core/parallel.h"
 
 namespace phasebench::sparse {
 
@@ -41,7 +40,6 @@ BatchOmp::BatchOmp(Eigen::MatrixXd dictionary) : d_(std::move(dictionary)) {
       throw Error("BatchOmp: atom " + std::to_string(k) + " has norm " + std::to_string(n) + ", expected 1");
   }
   dt_ = d_.transpose();
-  const BlasSingleThread one_blas_thread;  // see encode()
   g_.noalias() = dt_ * d_;  // Gram matrix, once (Eq. 27 precomputation)
 }
 
@@ -161,23 +159,12 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
   // Chunks bound the K x chunk correlation block; it is allocated once and reused (a fresh 10-40 MB
   // result per product costs more in page faults than the product itself).
   const Eigen::Index chunk = 4096;
-  // OpenBLAS rounds a product differently depending on how many threads it splits it over, and
-  // Batch-OMP's greedy choices amplify the last bits into other codes. So every product runs on one
-  // BLAS thread, over fixed 512-column blocks spread across our OpenMP threads: the codes are the
-  // same bytes whatever OMP_NUM_THREADS, OPENBLAS_NUM_THREADS or the machine's core count.
-  const BlasSingleThread one_blas_thread;
-  const Eigen::Index block = 512;
   Eigen::MatrixXd dtx;
   Eigen::VectorXd nsq;
   for (Eigen::Index s = 0; s < n; s += chunk) {
     const Eigen::Index m = std::min(chunk, n - s);
     if (dtx.cols() != m) dtx.resize(d_.cols(), m);
-    const Eigen::Index blocks = (m + block - 1) / block;
-#pragma omp parallel for schedule(static)
-    for (Eigen::Index b = 0; b < blocks; ++b) {
-      const Eigen::Index c0 = b * block, w = std::min(block, m - c0);
-      dtx.middleCols(c0, w).noalias() = dt_ * x.middleCols(s + c0, w);  // D^T X by BLAS
-    }
+    dtx.noalias() = dt_ * x.middleCols(s, m);  // D^T X by BLAS
     nsq = x.middleCols(s, m).colwise().squaredNorm().transpose();
     SparseCodes part = encode_from_correlations(dtx, nsq, opt);
     if (s == 0) {
