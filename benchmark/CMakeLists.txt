@@ -1,10 +1,11 @@
 # The leaderboard harness library (phasebench::bench) and the Google Benchmark suites.
-add_library(phasebench_bench harness/src/stats.cpp harness/src/harness.cpp harness/src/regress.cpp)
+add_library(phasebench_bench harness/src/stats.cpp harness/src/suite.cpp harness/src/scoring.cpp harness/src/runner.cpp
+  harness/src/leaderboard.cpp harness/src/report_markdown.cpp harness/src/report_pictures.cpp harness/src/report_html.cpp
+  harness/src/harness.cpp harness/src/regress.cpp)
 add_library(phasebench::bench ALIAS phasebench_bench)
 target_include_directories(phasebench_bench PUBLIC harness/include)
 target_link_libraries(phasebench_bench PUBLIC phasebench::core phasebench::metrics phasebench::simulate phasebench::methods
   phasebench::reports PRIVATE phasebench_warnings)
-target_compile_definitions(phasebench_bench PRIVATE PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 
 if(NOT PHASEBENCH_BUILD_BENCHMARKS)
   return()

@@ -1,5 +1,7 @@
 #include "phasebench/metrics/classification.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <string>
 
@@ -43,6 +45,22 @@ std::vector<double> ConfusionMatrix::normalized() const {
       for (int p = 0; p < n_; ++p) out[std::size_t(t) * n_ + p] = double(at(t, p)) / double(row);
   }
   return out;
+}
+
+int PsiClasses::of(double psi) const { return std::clamp(int(std::lround((psi - first) / step)), 0, count - 1); }
+
+ConfusionMatrix psi_confusion(const Image& est, const Image& truth, const PsiClasses& c, const Image* mask) {
+  if (!est.same_shape(truth) || est.channels != 1) throw UsageError("psi_confusion: expects two one-channel maps of the same size");
+  ConfusionMatrix m(c.count);
+  for (std::size_t i = 0; i < truth.data.size(); ++i) {
+    if (mask && mask->data[i] <= 0.5f) continue;
+    if (!std::isfinite(truth.data[i])) continue;
+    if (!std::isfinite(est.data[i]))
+      throw Error("psi_confusion: estimate holds a non-finite value at pixel (" + std::to_string(i % est.width) + ", " +
+                  std::to_string(i / est.width) + ")");
+    m.add(c.of(truth.data[i]), c.of(est.data[i]));
+  }
+  return m;
 }
 
 }  // namespace phasebench::metrics

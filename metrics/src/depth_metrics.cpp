@@ -38,14 +38,21 @@ MetricDepthErrors depth_errors(const Image& est, const Image& gt, const Image* m
   check(est, gt, mask, "depth_errors");
   MetricDepthErrors e;
   double rel = 0, sq = 0, lg = 0;
-  std::size_t d[3] = {0, 0, 0};
+  std::size_t d[3] = {0, 0, 0}, finite = 0;
   for (std::size_t i = 0; i < gt.plane_size(); ++i) {
     if (mask && mask->data[i] <= 0.5f) continue;
     double g = gt.data[i], p = est.data[i];
     if (!std::isfinite(g) || g <= 0 || g >= max_valid) continue;
-    if (!std::isfinite(p) || p <= 0)
-      throw Error("depth_errors: estimate must be finite and positive (pixel " + std::to_string(i) + " holds " +
-                  std::to_string(p) + ")");
+    if (std::isnan(p) || p <= 0)
+      throw Error("depth_errors: estimate must be positive (pixel (" + std::to_string(i % gt.width) + ", " + std::to_string(i / gt.width) +
+                  ") holds " + std::to_string(p) + ")");
+    ++e.count;
+    if (!std::isfinite(p) || p >= max_valid) {
+      ++e.at_infinity;
+      rel += 1.0;
+      continue;
+    }
+    ++finite;
     rel += std::fabs(p - g) / g;
     sq += (p - g) * (p - g);
     double l = std::log(p) - std::log(g);
@@ -53,14 +60,15 @@ MetricDepthErrors depth_errors(const Image& est, const Image& gt, const Image* m
     double ratio = std::max(p / g, g / p);
     for (int k = 0; k < 3; ++k)
       if (ratio < std::pow(1.25, k + 1)) ++d[k];
-    ++e.count;
   }
   if (e.count) {
-    double n = double(e.count);
+    const double n = double(e.count);
     e.abs_rel = rel / n;
     e.mape_percent = 100 * e.abs_rel;
-    e.rmse_m = std::sqrt(sq / n);
-    e.rmse_log = std::sqrt(lg / n);
+    if (finite) {
+      e.rmse_m = std::sqrt(sq / double(finite));
+      e.rmse_log = std::sqrt(lg / double(finite));
+    }
     for (int k = 0; k < 3; ++k) e.delta[k] = double(d[k]) / n;
   }
   return e;

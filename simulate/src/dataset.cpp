@@ -124,13 +124,16 @@ DatasetSpec parse_dataset_spec(const json& j) {
     }
     r["quarter_turns"] = s.quarter_turns;
   } else if (s.kind == "planes") {
-    s.scenes = f.integer("scenes", 1, 100000, 8);
+    s.layout = f.string("layout", {"random", "strips"}, "random");
+    s.scenes = f.integer("scenes", 1, 100000, s.layout == "strips" ? 1 : 8);
+    if (s.layout == "strips" && s.scenes != 1) config_fail("scenes", "the strips layout is one scene");
     s.width = f.integer("width", 16, 8192, 768);
     s.height = f.integer("height", 16, 8192, 512);
     s.background_psi = f.number("background_psi", -100, 100, -3);
     s.object_psis = f.numbers("object_psi", -100, 100, std::vector<double>{0, 3, 6, 9});
     r.update({{"scenes", s.scenes}, {"width", s.width}, {"height", s.height}, {"background_psi", s.background_psi},
               {"object_psi", s.object_psis}});
+    if (s.layout != "random") r["layout"] = s.layout;  // absent for random: older sets keep their spec
   }
   f.finish();
   s.resolved = r;
@@ -303,7 +306,36 @@ std::vector<fs::path> all_source_files(const DatasetSpec& s) {
   return v;
 }
 
+// Fig. 36: vertical strips of equal width, strip k at object_psi[k] with the pixels of source k.
+std::vector<Item> plan_strips(const DatasetSpec& s, const Optics& optics, PsfCache& psfs) {
+  const auto files = all_source_files(s);
+  if (files.size() != s.object_psis.size())
+    config_fail("sources", "the strips layout needs one source file per object_psi (" + std::to_string(s.object_psis.size()) + "), got " +
+                               std::to_string(files.size()));
+  Item it{"strips", "test", "", {}};
+  it.build = [sp = &s, op = &optics, pp = &psfs, files](const fs::path& dir, std::uint64_t seed) {
+    const DatasetSpec& s = *sp;
+    const int W = s.width, H = s.height, n = int(s.object_psis.size()), sw = W / n;
+    Image rgb(W, H, 3), psi(W, H, {"Psi"});
+    json strips = json::array();
+    for (int k = 0; k < n; ++k) {
+      const Image tex = read_linear_rgb(files[std::size_t(k)]);
+      const int x0 = k * sw, x1 = k + 1 == n ? W : (k + 1) * sw;
+      for (int y = 0; y < H; ++y)
+        for (int x = x0; x < x1; ++x) {
+          for (int c = 0; c < 3; ++c) rgb.at(x, y, c) = tex.at(reflect_index(x, tex.width), reflect_index(y, tex.height), c);
+          psi.at(x, y) = float(s.object_psis[std::size_t(k)]);
+        }
+      strips.push_back({{"psi", s.object_psis[std::size_t(k)]}, {"source", files[std::size_t(k)].filename().string()}, {"rect", {x0, 0, x1 - x0, H}}});
+    }
+    const PsiMap map = psi_map_from_psi(s.camera, psi);
+    return capture_item(dir, rgb, map, *op, *pp, s, seed, s.noise, {{"strips", strips}});
+  };
+  return {it};
+}
+
 std::vector<Item> plan_planes(const DatasetSpec& s, const Optics& optics, PsfCache& psfs) {
+  if (s.layout == "strips") return plan_strips(s, optics, psfs);
   std::vector<Item> items;
   const auto files = all_source_files(s);
   for (int k = 0; k < s.scenes; ++k) {

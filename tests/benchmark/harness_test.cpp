@@ -156,6 +156,37 @@ TEST(Harness, SuiteValidationNamesTheField) {
   }
   EXPECT_THROW(methods::make_method(json{{"method", "omp"}, {"strid", 2}}), UsageError);
   EXPECT_THROW(methods::make_method(json{{"method", "nope"}}), UsageError);
+  // Wrong types, duplicate ids and unknown datasets are named before anything runs.
+  auto message = [](const json& suite) {
+    try {
+      parse_suite(suite);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const json ds = {{{"dir", "out/x"}}};
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "omp"}, {"stride", "2"}}}}}).find("suite.methods[0].stride: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", {{{"dir", "out/x"}, {"limit", 1.5}}}}, {"methods", {{{"method", "demosaic"}}}}})
+                .find("suite.datasets[0].limit: must be an integer"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}}, {{"method", "demosaic"}}}}}).find("used twice"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}}}}, {"timing", 3}}).find("suite.timing: must be a JSON object"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}}}}, {"seed", 1.5}}).find("suite.seed: 1.5 is not a whole number"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds},
+                     {"methods", {{{"method", "demosaic"}}}},
+                     {"references", {{{"dataset", "y"}, {"task", "restore"}, {"method", "m"}, {"source", "s"}}}}})
+                .find("suite.references[0].dataset: \"y\" is not one of the suite's datasets"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds},
+                     {"methods", {{{"method", "demosaic"}}}},
+                     {"references", {{{"dataset", "x"}, {"task", "restore"}, {"method", "m"}, {"source", "s"}, {"psnr_db", "25"}}}}})
+                .find("suite.references[0].psnr_db: must be a number"),
+            std::string::npos);
 }
 
 // The hard-case suite through every built-in method, and the external example on three items: no

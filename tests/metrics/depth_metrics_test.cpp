@@ -5,6 +5,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/metrics/classification.h"
 #include "phasebench/metrics/depth_metrics.h"
+#include "phasebench/metrics/texture.h"
 
 using namespace phasebench;
 using namespace phasebench::metrics;
@@ -45,6 +46,39 @@ TEST(DepthMetrics, NonFiniteEstimateIsAnError) {
   EXPECT_THROW(depth_errors(est, gt), Error);
 }
 
+// An estimate at infinity where the truth is finite: 100 % in MAPE, out of the RMSE, fails delta.
+TEST(DepthMetrics, EstimateAtInfinityCountsAsHundredPercent) {
+  Image gt(4, 1, std::vector<std::string>{"Z"}, 2.0f), est = gt;
+  est.data[0] = INFINITY;
+  est.data[1] = 3.0f;  // 50 %
+  const auto e = depth_errors(est, gt);
+  EXPECT_EQ(e.count, 4u);
+  EXPECT_EQ(e.at_infinity, 1u);
+  EXPECT_NEAR(e.mape_percent, 100.0 * (1.0 + 0.5) / 4, 1e-9);
+  EXPECT_NEAR(e.rmse_m, std::sqrt(1.0 / 3), 1e-6);  // (3 - 2)^2 over the three finite estimates
+  EXPECT_NEAR(e.delta[0], 2.0 / 4, 1e-12);          // 1.5 fails 1.25; infinity fails
+}
+
+TEST(Confusion, PsiClassesClampTheEndsAndRoundToTheNearest) {
+  const PsiClasses c{-4, 1, 15};
+  EXPECT_EQ(c.of(-4.0), 0);
+  EXPECT_EQ(c.of(-4.49), 0);
+  EXPECT_EQ(c.of(-9.0), 0);
+  EXPECT_EQ(c.of(0.49), 4);
+  EXPECT_EQ(c.of(0.51), 5);
+  EXPECT_EQ(c.of(10.4), 14);
+  EXPECT_EQ(c.of(30.0), 14);
+  Image truth(3, 1, std::vector<std::string>{"Psi"}), est = truth;
+  truth.data = {0, 1, NAN};
+  est.data = {0.2f, 2.6f, 5.0f};
+  const ConfusionMatrix m = psi_confusion(est, truth, c);
+  EXPECT_EQ(m.total(), 2u);  // the NaN-truth pixel is not scored
+  EXPECT_EQ(m.at(4, 4), 1u);
+  EXPECT_EQ(m.at(5, 7), 1u);
+  est.data[0] = NAN;
+  EXPECT_THROW(psi_confusion(est, truth, c), Error);
+}
+
 TEST(Confusion, Top1AndWithinOne) {
   ConfusionMatrix m(5);
   m.add(0, 0, 6);
@@ -56,4 +90,23 @@ TEST(Confusion, Top1AndWithinOne) {
   auto n = m.normalized();
   EXPECT_NEAR(n[1 * 5 + 2], 1.0, 1e-12);
   EXPECT_THROW(m.add(5, 0), Error);
+}
+
+// The texture mask: flat is textureless, a checkerboard of +-0.01 (std 0.01 > 0.004) is textured,
+// and near the boundary a pixel is textured once 3 of its window's 15 columns carry the texture
+// (std = 0.01 sqrt(3/15) = 0.0045 > 0.004; 2 columns: 0.0037 < 0.004).
+TEST(Texture, FlatIsTexturelessContrastIsTextured) {
+  Image img(60, 20, 3, 0.5f);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 30; x < 60; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = 0.5f + ((x + y) % 2 ? 0.01f : -0.01f);
+  const Image m = texture_mask(img);
+  EXPECT_EQ(m.at(5, 10), 0.0f);
+  EXPECT_EQ(m.at(22, 10), 0.0f);  // the window ends at x = 29
+  EXPECT_EQ(m.at(24, 10), 0.0f);  // two textured columns
+  EXPECT_EQ(m.at(25, 10), 1.0f);  // three
+  EXPECT_EQ(m.at(45, 10), 1.0f);
+  const Image s = local_std(img, 7);
+  EXPECT_NEAR(s.at(45, 10), 0.01, 1e-4);
+  EXPECT_NEAR(s.at(5, 10), 0.0, 1e-7);
 }

@@ -8,9 +8,12 @@
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/json_fields.h"
 #include "phasebench/core/rng.h"
+#include "phasebench/metrics/depth_metrics.h"
+#include "phasebench/metrics/texture.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/reports/plot.h"
 #include "phasebench/simulate/optics.h"
+#include "phasebench/simulate/psi_map.h"
 
 namespace phasebench::fcn {
 namespace fs = std::filesystem;
@@ -31,46 +34,18 @@ json FcnEvaluation::to_json() const {
   return j;
 }
 
-namespace {
-// Local standard deviation of the luma over a (2r+1)^2 box.
-Image local_std(const Image& rgb, int r) {
-  const int W = rgb.width, H = rgb.height;
-  std::vector<double> y(std::size_t(W) * H), s1((W + 1) * std::size_t(H + 1), 0), s2(s1.size(), 0);
-  for (int i = 0; i < H; ++i)
-    for (int j = 0; j < W; ++j)
-      y[std::size_t(i) * W + j] = rgb.channels >= 3 ? 0.2126 * rgb.at(j, i, 0) + 0.7152 * rgb.at(j, i, 1) + 0.0722 * rgb.at(j, i, 2) : rgb.at(j, i, 0);
-  for (int i = 0; i < H; ++i)
-    for (int j = 0; j < W; ++j) {
-      const std::size_t a = std::size_t(i + 1) * (W + 1) + j + 1;
-      const double v = y[std::size_t(i) * W + j];
-      s1[a] = v + s1[a - 1] + s1[a - W - 1] - s1[a - W - 2];
-      s2[a] = v * v + s2[a - 1] + s2[a - W - 1] - s2[a - W - 2];
-    }
-  Image out(W, H, {"std"});
-  for (int i = 0; i < H; ++i)
-    for (int j = 0; j < W; ++j) {
-      const int y0 = std::max(0, i - r), y1 = std::min(H, i + r + 1), x0 = std::max(0, j - r), x1 = std::min(W, j + r + 1);
-      auto box = [&](const std::vector<double>& s) {
-        return s[std::size_t(y1) * (W + 1) + x1] - s[std::size_t(y0) * (W + 1) + x1] - s[std::size_t(y1) * (W + 1) + x0] + s[std::size_t(y0) * (W + 1) + x0];
-      };
-      const double n = double(y1 - y0) * (x1 - x0), m = box(s1) / n;
-      out.at(j, i) = float(std::sqrt(std::max(0.0, box(s2) / n - m * m)));
-    }
-  return out;
-}
-}  // namespace
-
 FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string& split) {
   const json man = load_json_file((dir / "manifest.json").string());
   const auto& cp = m.net->spec().class_psi;
   const int C = int(cp.size());
-  const double lo = cp.front(), step = (cp.back() - cp.front()) / double(C - 1);
+  const metrics::PsiClasses classes{cp.front(), (cp.back() - cp.front()) / double(C - 1), C};
   const simulate::Optics optics(m.camera);
   FcnEvaluation e;
   e.confusion = metrics::ConfusionMatrix(C);
   e.class_psi = cp;
   std::vector<double> cls_err(C, 0), cls_n(C, 0);
-  double sd = 0, sc = 0, md = 0, mc = 0, tl = 0, tx = 0;
+  double sd = 0, sc = 0, tl = 0, tx = 0;
+  double rel_d = 0, rel_c = 0;  // MAPE sums (metrics::depth_errors per image, weighted by its pixels)
   std::size_t nz = 0;
   double seconds = 0, mpix = 0;
   Rng rng(12345);
@@ -79,40 +54,36 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
     const fs::path d = dir / "items" / it.at("id").get<std::string>();
     const Image raw = read_image(d / "raw.png"), psi = read_image(d / "psi.exr"), depth = read_image(d / "depth.exr");
     const Image valid = fs::exists(d / "valid.png") ? read_image(d / "valid.png") : Image();
-    const Image tex = fs::exists(d / "aif.exr") ? local_std(read_image(d / "aif.exr"), 7) : Image();
+    const Image* vm = valid.empty() ? nullptr : &valid;
+    const Image tex = fs::exists(d / "aif.exr") ? metrics::texture_mask(read_image(d / "aif.exr")) : Image();
     const DepthEstimate disc = estimate_depth(m, raw, Output::Discrete);
     DepthEstimate cont;
     if (m.continuous) cont = estimate_depth(m, raw, Output::Continuous);
     seconds += disc.seconds;
     mpix += raw.width * double(raw.height) * 1e-6;
+    const metrics::ConfusionMatrix cm = metrics::psi_confusion(disc.psi, psi, classes, vm);
+    for (int a = 0; a < C; ++a)
+      for (int b = 0; b < C; ++b)
+        if (const auto n = cm.at(a, b)) e.confusion.add(a, b, n);
+    const auto dd = metrics::depth_errors(simulate::depth_from_psi_image(optics, disc.psi), depth, vm);
+    rel_d += dd.abs_rel * double(dd.count);
+    if (m.continuous) rel_c += metrics::depth_errors(simulate::depth_from_psi_image(optics, cont.psi), depth, vm).abs_rel * double(dd.count);
+    nz += dd.count;
     for (int y = 0; y < raw.height; ++y)
       for (int x = 0; x < raw.width; ++x) {
         const float t = psi.at(x, y);
-        if (!std::isfinite(t) || (!valid.empty() && valid.at(x, y) < 0.5f)) continue;
-        const int tc = std::clamp(int(std::lround((t - lo) / step)), 0, C - 1);
+        if (!std::isfinite(t) || (vm && valid.at(x, y) < 0.5f)) continue;
+        const int tc = classes.of(t);
         const float pd = disc.psi.at(x, y);
-        const int pc = std::clamp(int(std::lround((pd - lo) / step)), 0, C - 1);
-        e.confusion.add(tc, pc);
         const float best = m.continuous ? cont.psi.at(x, y) : pd;
         const double err = std::fabs(best - t);
         sd += std::fabs(pd - t);
         if (m.continuous) sc += std::fabs(cont.psi.at(x, y) - t);
         cls_err[tc] += err;
         cls_n[tc] += 1;
-        if (!tex.empty() && tex.at(x, y) < kTexturelessStd) tl += err, ++e.textureless_pixels;
+        if (!tex.empty() && tex.at(x, y) < 0.5f) tl += err, ++e.textureless_pixels;
         else tx += err;
         ++e.pixels;
-        const double z = depth.at(x, y);
-        if (std::isfinite(z) && z > 0 && z < 1e9) {
-          const double zd = optics.depth_from_psi(pd);
-          if (std::isfinite(zd)) md += std::fabs(zd - z) / z;
-          else md += 1;  // an estimate at infinity counts as a 100 % error
-          if (m.continuous) {
-            const double zc = optics.depth_from_psi(cont.psi.at(x, y));
-            mc += std::isfinite(zc) ? std::fabs(zc - z) / z : 1.0;
-          }
-          ++nz;
-        }
         if (rng.below(64) == 0) e.samples.push_back({t, best});
       }
   }
@@ -120,8 +91,8 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   const double n = double(e.pixels);
   e.mad_discrete = sd / n;
   if (m.continuous) e.mad_continuous = sc / n;
-  e.mape_discrete = nz ? 100 * md / double(nz) : 0;
-  if (m.continuous) e.mape_continuous = nz ? 100 * mc / double(nz) : 0;
+  e.mape_discrete = nz ? 100 * rel_d / double(nz) : 0;
+  if (m.continuous) e.mape_continuous = nz ? 100 * rel_c / double(nz) : 0;
   e.mad_textureless = e.textureless_pixels ? tl / double(e.textureless_pixels) : 0;
   e.mad_textured = e.pixels > e.textureless_pixels ? tx / double(e.pixels - e.textureless_pixels) : 0;
   for (int c = 0; c < C; ++c) e.mad_by_class.push_back(cls_n[c] ? cls_err[c] / cls_n[c] : 0);

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "phasebench/core/image.h"
+
 namespace phasebench::metrics {
 
 class ConfusionMatrix {
@@ -22,5 +24,16 @@ class ConfusionMatrix {
   int n_;
   std::vector<std::uint64_t> m_;
 };
+
+// Psi classes: class k is Psi = first + k step; a Psi value belongs to the nearest class, clamped to
+// the ends (an estimate beyond the range counts as the end class).
+struct PsiClasses {
+  double first = -4, step = 1;
+  int count = 15;
+  int of(double psi) const;
+};
+// The confusion matrix of an estimated Psi map against the truth over pixels where the truth is
+// finite and the mask (if any) is > 0.5; non-finite estimates are an error.
+ConfusionMatrix psi_confusion(const Image& est, const Image& truth, const PsiClasses& classes, const Image* mask = nullptr);
 
 }  // namespace phasebench::metrics

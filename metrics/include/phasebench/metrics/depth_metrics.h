@@ -13,8 +13,13 @@ struct PsiErrors {
   double rmse = 0;  // sqrt(mean (psi_est - psi_gt)^2)
 };
 
+// An estimate at infinity (+inf, or at/beyond max_valid_depth_m) where the truth is finite counts as
+// a relative error of 1 (100 %) in MAPE and AbsRel, fails every delta, and is left out of the RMSEs
+// (which it would make infinite); `at_infinity` says how many. NaN or non-positive estimates are
+// errors (a method's bug, not a far guess).
 struct MetricDepthErrors {
   std::size_t count = 0;
+  std::size_t at_infinity = 0;
   double mape_percent = 0;  // 100 * mean |z_est - z_gt| / z_gt
   double abs_rel = 0;       // mean |z_est - z_gt| / z_gt
   double rmse_m = 0;

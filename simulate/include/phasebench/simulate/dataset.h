@@ -16,7 +16,8 @@
 //   images   RGB-D scenes (render/ output folders, or an MPI-Sintel tree) imaged with the
 //            quasi-continuous model, rotation augmentation, split by scene (Sec. 5.4.2-5.4.3);
 //   uniform  every image blurred with one Psi and mosaiced: the Table 2 set (Kodak, Psi = 8);
-//   planes   2.5D scenes of fronto-parallel textured objects at chosen Psi (Fig. 36);
+//   planes   2.5D scenes of fronto-parallel textured objects at chosen Psi (random rectangles), or
+//            Fig. 36's strips (one strip per Psi, each from its own source image);
 //   hard     numerical-stability cases: range ends and beyond, sky, flat, saturated, zero and high
 //            noise, tiny and odd-sized images, thin structures at depth edges, missing depth.
 #include <cstdint>
@@ -49,7 +50,9 @@ struct DatasetSpec {
   std::vector<double> psis;     // patches: class Psi values; uniform: the Psi values
   // images
   std::vector<int> quarter_turns{0};
-  // planes
+  // planes: "random" rectangles over a background, or "strips": one scene of vertical strips, strip
+  // k at object_psi[k] textured by source file k at the same pixel positions (Fig. 36's layout)
+  std::string layout = "random";
   int scenes = 8, width = 768, height = 512;
   double background_psi = -3;
   std::vector<double> object_psis;

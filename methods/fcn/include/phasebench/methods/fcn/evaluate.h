@@ -22,8 +22,8 @@ struct FcnEvaluation {
   double seconds_per_mpixel = 0;
   nlohmann::json to_json() const;
 };
-// Textureless: the all-in-focus luma's standard deviation over 15x15 pixels below this (linear).
-constexpr double kTexturelessStd = 0.004;
+// Textured / textureless pixels, MAPE and the confusion matrix are metrics/'s (texture.h,
+// depth_metrics.h, classification.h): the same definitions the leaderboard uses.
 
 FcnEvaluation evaluate_fcn(DepthModel& m, const std::filesystem::path& images_dir, const std::string& split);
 // MAPE (%) of the sampled Psi errors were the camera focused at each distance (Fig. 52: same

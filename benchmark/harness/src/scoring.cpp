@@ -1,0 +1,154 @@
+#include "phasebench/benchmark/scoring.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "phasebench/core/image_io.h"
+#include "phasebench/metrics/depth_metrics.h"
+#include "phasebench/metrics/image_metrics.h"
+#include "phasebench/metrics/texture.h"
+#include "phasebench/simulate/psi_map.h"
+
+namespace phasebench::bench {
+namespace fs = std::filesystem;
+
+Truth load_truth(const fs::path& dir) {
+  Truth t;
+  t.aif = read_image(dir / "aif.exr", ReadOptions{{"R", "G", "B"}});
+  t.psi = read_scalar_map(dir / "psi.exr", {"Psi"});
+  t.depth = read_scalar_map(dir / "depth.exr", {"Z"});
+  if (fs::exists(dir / "valid.png")) t.valid = read_image(dir / "valid.png");
+  t.textured = metrics::texture_mask(t.aif);
+  t.edge_band = depth_edge_band(t.psi, kEdgeBandPx);
+  return t;
+}
+
+Image depth_edge_band(const Image& psi, int r) {
+  const int W = psi.width, H = psi.height;
+  auto step = [&](int x0, int y0, int x1, int y1) {
+    const float a = psi.at(x0, y0), b = psi.at(x1, y1);
+    if (std::isfinite(a) != std::isfinite(b)) return true;
+    return std::isfinite(a) && std::fabs(a - b) > 0.05f;
+  };
+  // Edge pixels, then their Chebyshev dilation by r through a summed-area table.
+  std::vector<int> sat(std::size_t(W + 1) * std::size_t(H + 1), 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const bool e = (x + 1 < W && step(x, y, x + 1, y)) || (x > 0 && step(x, y, x - 1, y)) || (y + 1 < H && step(x, y, x, y + 1)) ||
+                     (y > 0 && step(x, y, x, y - 1));
+      const std::size_t a = std::size_t(y + 1) * (W + 1) + x + 1;
+      sat[a] = int(e) + sat[a - 1] + sat[a - W - 1] - sat[a - W - 2];
+    }
+  Image band(W, H, {"edge"});
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int x0 = std::max(0, x - r), x1 = std::min(W, x + r + 1), y0 = std::max(0, y - r), y1 = std::min(H, y + r + 1);
+      const int n = sat[std::size_t(y1) * (W + 1) + x1] - sat[std::size_t(y0) * (W + 1) + x1] - sat[std::size_t(y1) * (W + 1) + x0] +
+                    sat[std::size_t(y0) * (W + 1) + x0];
+      band.at(x, y) = n > 0 ? 1.0f : 0.0f;
+    }
+  return band;
+}
+
+metrics::PsiClasses psi_classes(const simulate::CameraConfig& c) {
+  metrics::PsiClasses k;
+  k.first = std::ceil(c.psi_min);
+  k.step = 1;
+  k.count = std::max(1, int(std::floor(c.psi_max) - k.first) + 1);
+  return k;
+}
+
+namespace {
+bool any(const Image& m) {
+  return std::any_of(m.data.begin(), m.data.end(), [](float v) { return v > 0.5f; });
+}
+// Pixels in `a` and (when given) in `b`.
+Image both(const Image& a, const Image* b) {
+  Image o = a;
+  if (b)
+    for (std::size_t i = 0; i < o.data.size(); ++i) o.data[i] = (a.data[i] > 0.5f && b->data[i] > 0.5f) ? 1.0f : 0.0f;
+  return o;
+}
+Image inverted(const Image& m) {
+  Image o = m;
+  for (float& v : o.data) v = v > 0.5f ? 0.0f : 1.0f;
+  return o;
+}
+double finite_or_nan(double v) { return std::isfinite(v) ? v : NAN; }
+}  // namespace
+
+ItemScore score_restore(const Truth& t, const Image& rgb) {
+  ItemScore s;
+  // The all-in-focus truth is valid everywhere (valid.png marks depth truth only).
+  const Image ref = linear_to_srgb(t.aif), test = linear_to_srgb(rgb);
+  const Image tex = t.textured, flat = inverted(t.textured);
+  const Image edge = t.edge_band, interior = inverted(t.edge_band);
+  s.metrics["psnr_db"] = finite_or_nan(metrics::psnr(ref, test, 1.0));
+  if (ref.width >= 11 && ref.height >= 11) {
+    const metrics::ColorSsim ss = metrics::ssim_color(ref, test);
+    s.metrics["ssim"] = ss.mean_rgb;
+    s.metrics["ssim_luma"] = ss.luma;
+  } else {
+    s.metrics["ssim"] = s.metrics["ssim_luma"] = NAN;
+  }
+  s.metrics["psnr_textured_db"] = any(tex) ? finite_or_nan(metrics::psnr(ref, test, 1.0, &tex)) : NAN;
+  s.metrics["psnr_textureless_db"] = any(flat) ? finite_or_nan(metrics::psnr(ref, test, 1.0, &flat)) : NAN;
+  s.metrics["psnr_edge_db"] = any(edge) ? finite_or_nan(metrics::psnr(ref, test, 1.0, &edge)) : NAN;
+  s.metrics["psnr_interior_db"] = any(interior) ? finite_or_nan(metrics::psnr(ref, test, 1.0, &interior)) : NAN;
+  for (int y = 0; y < ref.height; ++y)
+    for (int x = 0; x < ref.width; ++x) {
+      const float ps = t.psi.at(x, y);
+      if (!std::isfinite(ps)) continue;
+      double se = 0;
+      for (int c = 0; c < 3; ++c) se += std::pow(ref.at(x, y, c) - test.at(x, y, c), 2);
+      const int bin = int(std::lround(ps));
+      auto& b = s.by_psi[bin];
+      b.first += se / 3;
+      b.second += 1;
+      if (t.edge_band.at(x, y) < 0.5f) {
+        auto& bi = s.by_psi_interior[bin];
+        bi.first += se / 3;
+        bi.second += 1;
+      }
+    }
+  return s;
+}
+
+ItemScore score_depth(const Truth& t, const Image& psi, const simulate::Optics& optics) {
+  ItemScore s;
+  const Image* valid = t.valid.empty() ? nullptr : &t.valid;
+  const auto pe = metrics::psi_errors(psi, t.psi, valid);
+  const auto de = metrics::depth_errors(simulate::depth_from_psi_image(optics, psi), t.depth, valid);
+  const metrics::ConfusionMatrix cm = metrics::psi_confusion(psi, t.psi, psi_classes(optics.config()), valid);
+  const Image tex = both(t.textured, valid), flat = both(inverted(t.textured), valid);
+  s.metrics["mad_psi"] = pe.count ? pe.mad : NAN;
+  s.metrics["mape_percent"] = de.count ? de.mape_percent : NAN;
+  s.metrics["abs_rel"] = de.count ? de.abs_rel : NAN;
+  s.metrics["rmse_m"] = de.count > de.at_infinity ? de.rmse_m : NAN;
+  s.metrics["delta1"] = de.count ? de.delta[0] : NAN;
+  s.metrics["top1"] = cm.total() ? cm.top1() : NAN;
+  s.metrics["within1"] = cm.total() ? cm.within(1) : NAN;
+  s.metrics["mad_psi_textured"] = any(tex) ? metrics::psi_errors(psi, t.psi, &tex).mad : NAN;
+  s.metrics["mad_psi_textureless"] = any(flat) ? metrics::psi_errors(psi, t.psi, &flat).mad : NAN;
+  const Image edge = both(t.edge_band, valid), interior = both(inverted(t.edge_band), valid);
+  s.metrics["mad_psi_edge"] = any(edge) ? metrics::psi_errors(psi, t.psi, &edge).mad : NAN;
+  s.metrics["mad_psi_interior"] = any(interior) ? metrics::psi_errors(psi, t.psi, &interior).mad : NAN;
+  for (std::size_t k = 0; k < psi.data.size(); ++k) {
+    if (valid && valid->data[k] <= 0.5f) continue;
+    if (!std::isfinite(t.psi.data[k])) continue;
+    const int bin = int(std::lround(t.psi.data[k]));
+    const double err = std::abs(psi.data[k] - t.psi.data[k]);
+    auto& b = s.by_psi[bin];
+    b.first += err;
+    b.second += 1;
+    if (t.edge_band.data[k] < 0.5f) {
+      auto& bi = s.by_psi_interior[bin];
+      bi.first += err;
+      bi.second += 1;
+    }
+  }
+  s.confusion = cm;
+  return s;
+}
+
+}  // namespace phasebench::bench
