@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "phasebench/core/image.h"
-#include "phasebench/metrics/image_metrics.h"
 
 namespace phasebench::cli {
 
@@ -44,7 +43,6 @@ void register_metrics(CLI::App& app);
 void register_optics(CLI::App& app);
 void register_reproduce(CLI::App& app);
 void register_reproduce_imaging(CLI::App& reproduce);  // under `reproduce`
-void register_reproduce_sparse(CLI::App& reproduce);
 void register_simulate(CLI::App& app);
 void register_dataset(CLI::App& app);
 void register_sparse(CLI::App& app);  // sparse train
@@ -54,26 +52,6 @@ void register_render(CLI::App& app);
 void register_train(CLI::App& app);   // train lista, train fcn, fcn evaluate (through the LibTorch plugin)
 void register_applications(CLI::App& app);  // refocus, pointcloud
 
-// PSNR and SSIM in sRGB (values in [0, 1], range 1): how images are usually compared and, we
-// assume, how Table 2 was measured (reproduce sparse, reproduce lista).
-struct Scores {
-  double psnr = 0, ssim = 0, ssim_luma = 0;
-};
-Scores score_srgb(const Image& ref_linear, const Image& test_linear, const metrics::Mask* mask = nullptr);
-nlohmann::json to_json(const Scores& s);
-void register_reproduce_lista(CLI::App& reproduce);
-
-// The Fig. 36-style 2.5D scene of `reproduce sparse` and `reproduce lista`: five vertical strips at
-// Psi 0, 2, 4, 6, 8 from five Kodak images, 768 x 512.
-struct PlanesScene {
-  std::vector<double> psis;
-  std::vector<std::string> sources;
-  Image aif, psi;
-  // Strip k's interior (16 px from its borders, where the neighbours' blur reaches little): 1 inside.
-  Image interior(std::size_t k) const;
-};
-PlanesScene fig36_planes_scene();
-double seconds_since(std::chrono::steady_clock::time_point t0);
-
+void register_reproduce_tables(CLI::App& reproduce);  // reproduce sparse, reproduce lista (suites)
 
 }  // namespace phasebench::cli

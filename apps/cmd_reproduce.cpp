@@ -132,8 +132,7 @@ void register_reproduce(CLI::App& app) {
   o->add_option("--cameras", *cams, "Folder of the figure-specific camera configs")->capture_default_str();
   o->callback([out, cams] { set_action([out, cams] { reproduce_optics(*out, *cams); }); });
   register_reproduce_imaging(*r);
-  register_reproduce_sparse(*r);
-  register_reproduce_lista(*r);
+  register_reproduce_tables(*r);
 }
 
 }  // namespace phasebench::cli

@@ -58,8 +58,18 @@ void write_plot(const LinePlot& p, const fs::path& out, bool keep_sources) {
   g << "\n";
   write_text_atomic(gp, g.str());
   const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-  const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(gp.filename().string()) + " 2>&1";
-  if (std::system(cmd.c_str()) != 0) throw Error("gnuplot failed on " + gp.string());
+  // gnuplot's messages go to a log beside the script, never to our stdout (which carries results).
+  const fs::path log = gp.string() + ".log";
+  const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(gp.filename().string()) + " > " + quote(log.filename().string()) + " 2>&1";
+  if (std::system(cmd.c_str()) != 0) {
+    std::string why = read_text_file(log);
+    if (why.size() > 400) why = why.substr(0, 400) + "...";
+    throw Error("gnuplot failed on " + gp.string() + ": " + why);
+  }
+  {
+    std::error_code ec;
+    fs::remove(log, ec);
+  }
   atomic.commit();
   if (!keep_sources) {
     std::error_code ec;

@@ -1,0 +1,157 @@
+// reproduce sparse / reproduce lista: Table 2 and the Fig. 36 strips as suites of the leaderboard
+// harness (configs/suites/reproduce-*.json), then table2.md, notes.json and the figures' panels
+// written from its leaderboard and saved outputs. The numbers are the harness's, nothing is scored
+// twice.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "phasebench/benchmark/harness.h"
+#include "phasebench/core/atomic_file.h"
+#include "phasebench/core/error.h"
+#include "phasebench/core/image_io.h"
+#include "phasebench/reports/panels.h"
+
+namespace phasebench::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+constexpr const char* kTable2Set = "kodak-uniform-psi8";
+constexpr const char* kStripsSet = "kodak-strips";
+
+std::string num(const json& metrics, const std::string& k, int prec, bool ci = false) {
+  if (!metrics.contains(k) || !metrics[k].contains("mean")) return "–";
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(prec);
+  o << metrics[k]["mean"].get<double>();
+  if (ci) o << " [" << metrics[k]["ci95"][0].get<double>() << ", " << metrics[k]["ci95"][1].get<double>() << "]";
+  return o.str();
+}
+
+// The panels of the figures from the saved outputs: a crop of kodim05 and the strips side by side.
+void write_panels(const json& lb, const fs::path& out, const std::vector<std::string>& restore_methods) {
+  for (const auto& d : lb["datasets"]) {
+    const std::string ds = d["name"];
+    const fs::path dir = d["dir"].get<std::string>();
+    if (!fs::exists(out / "outputs" / ds)) continue;  // --limit left the figure's item out
+    for (const auto& item : fs::directory_iterator(out / "outputs" / ds)) {
+      const Image aif = linear_to_srgb(read_image(dir / "items" / item.path().filename() / "aif.exr", ReadOptions{{"R", "G", "B"}}));
+      std::vector<Image> panels{aif};
+      for (const auto& m : restore_methods)
+        if (fs::exists(item.path() / (m + ".png"))) panels.push_back(read_image(item.path() / (m + ".png")));
+      if (ds == kTable2Set) {
+        for (auto& p : panels) p = crop(p, 200, 120, 320, 240);  // the README's crop of kodim05
+        write_image(out / "table2_kodim05.png", reports::side_by_side(panels));
+      } else {
+        write_image(out / "fig36_strips_restore.png", reports::shrink(reports::side_by_side(panels), 2));
+        if (fs::exists(item.path() / "sparse-depth.exr")) {
+          const Image truth = read_image(dir / "items" / item.path().filename() / "psi.exr");
+          write_image(out / "fig36_strips_depth.png",
+                      reports::shrink(reports::side_by_side({reports::false_colour(truth, -4, 10, 16),
+                                                             reports::false_colour(read_image(item.path() / "sparse-depth.exr"), -4, 10, 16)}),
+                                      2));
+        }
+      }
+    }
+  }
+}
+
+void reproduce(const std::string& what, const fs::path& suite_file, const fs::path& out, int limit) {
+  bench::Suite suite = bench::load_suite(suite_file);
+  if (limit > 0)
+    for (auto& d : suite.datasets)
+      if (d.name() == kTable2Set) d.limit = limit;
+  const bench::RunSummary s = bench::run_suite(suite, out);
+  const json lb = load_json_file((out / "leaderboard.json").string());
+  std::vector<std::string> order, restore_methods;
+  for (const auto& m : suite.methods) order.push_back(m.value("id", m["method"].get<std::string>()));
+  auto entry = [&](const std::string& ds, const std::string& id) -> const json* {
+    for (const auto& e : lb["entries"])
+      if (e["dataset"] == ds && e["method"] == id) return &e;
+    return nullptr;
+  };
+  const json* cam = nullptr;
+  for (const auto& d : lb["datasets"])
+    if (d["name"] == kTable2Set) cam = &d;
+  // Table 2.
+  std::ostringstream md;
+  md << "| method (" << kTable2Set << ": " << (cam ? (*cam)["items"].get<int>() : 0) << " Kodak images, Psi = 8, "
+     << (cam ? (*cam)["camera"].get<std::string>() : "?") << ", AWGN 3 DN, stride 2; `phasebench reproduce " << what
+     << "`) | PSNR dB [95 % CI] | SSIM (RGB) | SSIM (luma) | s / image |\n|---|---|---|---|---|\n";
+  json table = json::object(), strips = json::object();
+  for (const auto& id : order) {
+    const json* e = entry(kTable2Set, id);
+    if (!e || (*e)["task"] != "restore") continue;
+    restore_methods.push_back(id);
+    const json& m = (*e)["metrics"];
+    const double s_mp = (*e)["seconds_per_megapixel"].value("mean", NAN), s_img = s_mp * 768 * 512 / 1e6;
+    md << "| " << id << ((*e)["description"].value("told_psi", false) ? " (told Psi)" : "") << " | " << num(m, "psnr_db", 2, true) << " | "
+       << num(m, "ssim", 3) << " | " << num(m, "ssim_luma", 3) << " | " << (id == "raw-demosaiced" ? std::string() : std::to_string(s_img).substr(0, 5))
+       << " |\n";
+    table[id] = {{"psnr_db", m["psnr_db"]}, {"ssim", m["ssim"]}, {"ssim_luma", m.value("ssim_luma", json())}, {"seconds_per_image", s_img},
+                 {"description", (*e)["description"]}};
+  }
+  for (const auto& r : suite.references)
+    if (r["dataset"] == kTable2Set)
+      md << "| thesis: " << r["method"].get<std::string>() << " | " << r.value("psnr_db", 0.0) << " | " << r.value("ssim", 0.0) << " | | "
+         << (r.contains("seconds_per_image") ? std::to_string(r["seconds_per_image"].get<double>()).substr(0, 5) : std::string()) << " |\n";
+  // Fig. 36: per strip (interior, 16 px from every depth edge), each method.
+  md << "\nFig. 36 strips (" << kStripsSet << ", Psi 0 / 2 / 4 / 6 / 8 from kodim01, 08, 13, 14, 15; interiors, "
+     << 16 << " px from the strip borders):\n\n| method | whole frame | per strip |\n|---|---|---|\n";
+  for (const auto& id : order) {
+    const json* e = entry(kStripsSet, id);
+    if (!e) continue;
+    const bool restore = (*e)["task"] == "restore";
+    const std::string key = restore ? "psnr_db" : "mad_psi";
+    std::string per;
+    json bins = json::array();
+    for (const auto& b : (*e)["by_psi_interior"]) {
+      std::ostringstream v;
+      v.setf(std::ios::fixed);
+      v.precision(2);
+      v << (b[key].is_number() ? b[key].get<double>() : NAN);
+      per += (per.empty() ? "" : " / ") + v.str();
+      bins.push_back({{"psi", b["psi"]}, {key, b[key]}});
+    }
+    md << "| " << id << " | " << num((*e)["metrics"], key, 2) << (restore ? " dB" : " Psi (MAD)") << " | " << per << " |\n";
+    strips[id] = {{"whole", (*e)["metrics"][key]}, {"per_strip_interior", bins}};
+  }
+  write_text_atomic(out / "table2.md", md.str());
+  write_text_atomic(out / "notes.json", json{{"suite", suite_file.string()},
+                                             {"scores", "sRGB in [0,1]: PSNR with range 1; SSIM Wang 2004, mean over R, G, B, and on luma"},
+                                             {"table2", table},
+                                             {"fig36_strips", strips},
+                                             {"thesis", suite.references},
+                                             {"provenance", lb["provenance"]}}
+                                            .dump(1) + "\n");
+  write_panels(lb, out, restore_methods);
+  fs::remove_all(out / "outputs");
+  print_json({{"out", out.string()}, {"table2", table}, {"items_scored", s.items_scored}, {"items_failed", s.items_failed}});
+}
+}  // namespace
+
+void register_reproduce_tables(CLI::App& reproduce_cmd) {
+  for (const char* what : {"sparse", "lista"}) {
+    struct A {
+      std::string suite, out;
+      int limit = 0;
+    };
+    auto a = std::make_shared<A>();
+    a->suite = std::string("configs/suites/reproduce-") + what + ".json";
+    a->out = std::string("reports/") + what;
+    auto* s = reproduce_cmd.add_subcommand(what, std::string("Table 2 with the ") + (std::string(what) == "sparse" ? "sparse methods" : "LISTA models") +
+                                                     " and the Fig. 36 strips (the suite " + a->suite + ")");
+    s->add_option("--suite", a->suite, "Suite to run")->capture_default_str();
+    s->add_option("--out", a->out, "Output folder (leaderboard, table2.md, notes.json, panels)")->capture_default_str();
+    s->add_option("--limit", a->limit, "Only the first N Kodak images (0: all)")->capture_default_str()->check(CLI::Range(0, 1000));
+    s->callback([a, what] { set_action([a, what] { reproduce(what, a->suite, a->out, a->limit); }); });
+  }
+}
+
+}  // namespace phasebench::cli
