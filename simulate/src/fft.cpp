@@ -1,4 +1,4 @@
-#include "phasebench/simulate/fft.h"
+#include "fft.h"
 
 #include <fftw3.h>
 

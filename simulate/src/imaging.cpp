@@ -9,7 +9,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/parallel.h"
-#include "phasebench/simulate/fft.h"
+#include "fft.h"
 
 namespace phasebench::simulate {
 

@@ -1,0 +1,100 @@
+// The method registry: a family registered the way README "Adding a method" shows, made from JSON
+// specs and from CLI-style options; defaults, wrong types, options that do not apply, presets and
+// methods from a plugin that is not there.
+#include <gtest/gtest.h>
+
+#include "phasebench/core/error.h"
+#include "phasebench/methods/registry.h"
+#include "phasebench/simulate/sensor.h"
+
+namespace phasebench::methods {
+namespace {
+using nlohmann::json;
+
+// The README's worked example: a restore method with one option whose default lives in its struct.
+struct GainOptions {
+  double gain = 1.5;
+};
+class Gain : public MethodBase {
+ public:
+  Gain(std::string id, GainOptions o) : MethodBase(std::move(id), Task::Restore, false, {{"gain", o.gain}}), o_(o) {}
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics&) override { cfa_ = c.sensor.cfa; }
+  MethodOutput run(const MethodInput& in) override {
+    MethodOutput out;
+    out.rgb = simulate::demosaic(in.raw, cfa_);
+    for (float& v : out.rgb.data) v *= float(o_.gain);
+    return out;
+  }
+
+ private:
+  GainOptions o_;
+  simulate::Cfa cfa_ = simulate::Cfa::RGGB;
+};
+void register_gain_methods(Registry& r) {
+  r.add("gain", Task::Restore, "demosaic, then a gain", [](const std::string& id, JsonFields& o) {
+    GainOptions g;
+    g.gain = o.number("gain", 0, 100, g.gain);
+    return std::make_unique<Gain>(id, g);
+  });
+  r.add_preset("gain-2", "gain", {{"gain", 2.0}}, "gain 2");
+}
+
+std::string error_of(const Registry& r, const json& spec, OptionStyle style = OptionStyle::Json) {
+  try {
+    r.make(spec, style == OptionStyle::Json ? "methods[0]" : "restore", style);
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Registry, MakesRegisteredMethodsWithDefaultsPresetsAndStrictOptions) {
+  Registry r;
+  register_gain_methods(r);
+  auto m = r.make({{"method", "gain"}}, "methods[0]");
+  EXPECT_EQ(m->id(), "gain");
+  EXPECT_EQ(m->describe()["gain"], 1.5);  // the struct's default
+  EXPECT_EQ(r.make({{"method", "gain"}, {"id", "g3"}, {"gain", 3}}, "m")->describe()["gain"], 3.0);
+  EXPECT_EQ(r.make({{"method", "gain-2"}}, "m")->describe()["gain"], 2.0);
+  EXPECT_NE(error_of(r, {{"method", "gain"}, {"gain", "2"}}).find("methods[0].gain: must be a number"), std::string::npos);
+  EXPECT_NE(error_of(r, {{"method", "gain"}, {"gian", 2}}).find("methods[0].gian: not an option of method gain (its options: gain)"),
+            std::string::npos);
+  EXPECT_NE(error_of(r, {{"method", "gain-2"}, {"gain", 3}}).find("method gain-2 fixes it to 2.0"), std::string::npos);
+  // The CLI names options as its flags.
+  EXPECT_NE(error_of(r, {{"method", "gain"}, {"max_atoms", 3}}, OptionStyle::CliFlags)
+                .find("restore --max-atoms: not an option of method gain (its options: --gain)"),
+            std::string::npos);
+  EXPECT_NE(error_of(r, {{"method", "nope"}}).find("unknown method \"nope\" (known: gain, gain-2)"), std::string::npos);
+  EXPECT_NE(error_of(r, {{"id", "x"}}).find("methods[0].method: required"), std::string::npos);
+  EXPECT_EQ(r.names(Task::Depth).size(), 0u);
+  EXPECT_EQ(r.names(Task::Restore), (std::vector<std::string>{"gain", "gain-2"}));
+}
+
+TEST(Registry, PluginMethodsAreListedWithoutLoadingAndAMissingPluginIsNamed) {
+  Registry r;
+  r.add_plugin_method("far", Task::Depth, "from a plugin", "phasebench_no_such_plugin");
+  EXPECT_EQ(r.names(Task::Depth), (std::vector<std::string>{"far"}));
+  try {
+    r.make({{"method", "far"}}, "m");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("libphasebench_no_such_plugin.so not found (looked in"), std::string::npos) << e.what();
+  }
+}
+
+// Every built-in method is made with its defaults, and the families' tasks are as documented.
+TEST(Registry, EveryBuiltInMethodIsMadeWithItsDefaults) {
+  for (const auto* info : registry().list()) {
+    if (info->name == "external") continue;  // needs a command or descriptor
+    auto m = make_method({{"method", info->name}});
+    ASSERT_TRUE(m) << info->name;
+    if (info->task) EXPECT_EQ(m->task(), *info->task) << info->name;
+    EXPECT_FALSE(info->summary.empty()) << info->name;
+  }
+  EXPECT_TRUE(make_method({{"method", "omp-psi"}})->told_psi());
+  EXPECT_TRUE(make_method({{"method", "wiener-psi"}})->told_psi());
+  EXPECT_FALSE(make_method({{"method", "omp"}})->told_psi());
+}
+
+}  // namespace
+}  // namespace phasebench::methods
