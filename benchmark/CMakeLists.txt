@@ -31,7 +31,7 @@ phasebench_bench(bench_fcn suites/bench_fcn.cpp)
 target_link_libraries(bench_fcn PRIVATE phasebench::fcn)
 target_compile_options(bench_fcn PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)
 
-# Deterministic instruction counting (see benchmark/instr/instr_kernels.cpp for why it avoids OIIO).
+# Deterministic instruction counting: the hot kernels built from their sources alone (instr/instr_kernels.cpp).
 set(PB ${PHASEBENCH_SOURCE_DIR})
 add_executable(instr_kernels instr/instr_kernels.cpp
   ${PB}/core/src/image.cpp ${PB}/core/src/json_fields.cpp ${PB}/core/src/atomic_file.cpp ${PB}/core/src/parallel.cpp

@@ -1,8 +1,8 @@
 // Hot-path kernels for deterministic instruction counting (valgrind --tool=callgrind), the CI
-// regression mode for noisy shared machines. Built from the libraries' sources without
-// OpenImageIO: its libjxl/libhwy dependency executes rdtscp in a static initialiser, which valgrind
-// 3.19 cannot run. Inputs are generated from fixed seeds, so a run's instruction count depends only
-// on the code. Usage: instr_kernels WORKLOAD [--slow]
+// regression mode for noisy shared machines. Built from the kernels' sources alone (no image I/O,
+// no plugin; OpenImageIO, which the project once used, ran rdtscp in a static initialiser that
+// valgrind 3.19 cannot execute). Inputs are generated from fixed seeds, so a run's instruction count
+// depends only on the code. Usage: instr_kernels WORKLOAD [--slow]
 //   omp   Batch-OMP, 64x192 dictionary, 4000 signals, sparsity 8
 //   psf   thesis-kowa PSFs of the three channels at 12 Psi values
 //   ssim  SSIM of two 256x256 RGB images
