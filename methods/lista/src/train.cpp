@@ -15,6 +15,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/json_fields.h"
+#include "phasebench/core/paths.h"
 #include "phasebench/core/progress.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
@@ -357,7 +358,7 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
   f.finish();
   s.resolved = {{"name", s.name},
                 {"camera", s.camera.name},
-                {"dictionary", s.dictionary.string()},
+                {"dictionary", repo_relative(s.dictionary)},  // no machine's absolute path in a model
                 {"psis", s.psis},
                 {"atoms_per_psi", s.atoms_per_psi},
                 {"layers", s.layers},
@@ -404,7 +405,7 @@ Network initial_network(const ListaTrainSpec& spec) {
   n.provenance["psis"] = spec.psis;
   n.provenance["atoms_per_psi"] = spec.atoms_per_psi;
   n.provenance["dropped_atoms"] = mf.dropped_atoms();
-  n.provenance["dictionary"] = {{"dir", spec.dictionary.string()}, {"sha256", full.provenance.value("dictionary_sha256", "")}};
+  n.provenance["dictionary"] = {{"dir", repo_relative(spec.dictionary)}, {"sha256", full.provenance.value("dictionary_sha256", "")}};
   return n;
 }
 
