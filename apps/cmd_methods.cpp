@@ -2,6 +2,7 @@
 // method takes are passed on as given; options the chosen method does not take are refused.
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <filesystem>
 #include <optional>
 
@@ -91,7 +92,15 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
     if (!std::isfinite(*a.noise_dn) || *a.noise_dn < 0) throw UsageError(std::string(command) + " --noise-dn: must be a finite value >= 0");
     cfg.sensor.noise.awgn_sigma_dn = *a.noise_dn;
   }
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&t0](const char* what) {
+    const auto t = std::chrono::steady_clock::now();
+    spdlog::debug("{}: {:.3f} s", what, std::chrono::duration<double>(t - t0).count());
+    t0 = t;
+  };
+  lap("method made");
   const Image raw = read_raw(a.raw);
+  lap("raw read");
   Image told;
   if (task == Task::Restore) {
     if (m->told_psi() && !a.opt.psi) throw UsageError(std::string(command) + " --method " + a.method + " is told the scene's Psi: give --psi");
@@ -104,9 +113,11 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
   }
   const simulate::Optics optics(cfg);
   m->prepare(cfg, optics);
+  lap("prepared");
   const methods::MethodInput in{raw, told.empty() ? nullptr : &told, fs::path(a.out).parent_path() / (".scratch-" + fs::path(a.out).filename().string())};
   m->prepare_item(in);
   methods::MethodOutput o = m->run(in);
+  lap("run");
   if (!in.scratch.empty()) fs::remove_all(in.scratch);
   return o;
 }
@@ -147,6 +158,7 @@ void register_methods(CLI::App& app) {
         std::unique_ptr<methods::Method> m;
         simulate::CameraConfig cfg;
         const methods::MethodOutput o = run_one(*a, task, name, m, cfg);
+        const auto t_run = std::chrono::steady_clock::now();
         const fs::path out(a->out);
         nlohmann::json printed = {{"out", a->out}, {"method", m->id()}, {"camera", cfg.name}};
         if (task == Task::Restore) {
@@ -159,6 +171,7 @@ void register_methods(CLI::App& app) {
           if (!o.confidence.empty()) write_image(stem.string() + "_confidence.exr", o.confidence);
           write_image(stem.string() + "_depth.exr", simulate::depth_from_psi_image(optics, o.psi));  // Eq. 68
         }
+        spdlog::debug("written: {:.3f} s after the run", std::chrono::duration<double>(std::chrono::steady_clock::now() - t_run).count());
         for (auto it = o.stats.begin(); it != o.stats.end(); ++it) printed[it.key()] = it.value();
         print_json(printed);
       });

@@ -211,6 +211,9 @@ void write_png(const fs::path& tmp, const fs::path& final_path, const Image& img
   // One-channel images here are Bayer mosaics, whose colour sites defeat the row filters: they
   // compress better unfiltered (8 % smaller raw.png); colour images keep libpng's adaptive filters.
   if (nc == 1) png_set_filter(g.png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  // Colour images: zlib level 3, not the default 6, which costs 5x the time with adaptive filters
+  // for 6 % smaller files (768 x 512 RGB: 0.039 s / 602 kB against 0.213 s / 567 kB).
+  else png_set_compression_level(g.png, 3);
   png_write_info(g.png, g.info);
   png_write_image(g.png, rows.data());
   png_write_end(g.png, nullptr);
