@@ -19,7 +19,7 @@ phasebench_test(core_test SOURCES core/image_io_test.cpp core/json_fields_test.c
 phasebench_test(metrics_test SOURCES metrics/image_metrics_test.cpp metrics/depth_metrics_test.cpp
   LIBS phasebench::metrics)
 phasebench_test(optics_test SOURCES simulate/camera_test.cpp simulate/optics_test.cpp simulate/psfde_test.cpp
-  simulate/imaging_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp simulate/applications_test.cpp
+  simulate/imaging_test.cpp simulate/imaging_reference_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp simulate/applications_test.cpp
   LIBS phasebench::simulate)
 phasebench_test(cli_test SOURCES apps/cli_test.cpp LIBS phasebench::core)
 add_dependencies(cli_test phasebench)
@@ -32,7 +32,7 @@ phasebench_test(sparse_test SOURCES methods/omp_test.cpp methods/sparse_test.cpp
 phasebench_test(lista_test SOURCES methods/lista_test.cpp LIBS phasebench::lista phasebench::lista_train phasebench::metrics)
 phasebench_test(registry_test SOURCES methods/registry_test.cpp LIBS phasebench::methods phasebench::simulate)
 add_dependencies(registry_test phasebench_torch)
-phasebench_test(bench_test SOURCES benchmark/harness_test.cpp LIBS phasebench::bench)
+phasebench_test(bench_test SOURCES benchmark/harness_test.cpp benchmark/scoring_test.cpp LIBS phasebench::bench)
 add_dependencies(bench_test phasebench phasebench_torch instr_kernels)
 target_compile_definitions(bench_test PRIVATE PHASEBENCH_INSTR_KERNELS="$<TARGET_FILE:instr_kernels>")
 phasebench_test(render_test SOURCES render/render_test.cpp LIBS phasebench::render)

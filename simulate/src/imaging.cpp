@@ -65,6 +65,35 @@ std::size_t PsfCache::size() const {
   return cache_.size();
 }
 
+namespace {
+void load_kernel_into(FftWorkspace& ws, const Kernel& k);
+}
+
+std::shared_ptr<const std::vector<std::complex<float>>> PsfCache::spectrum(int bin, int channel, int nx, int ny) {
+  const auto key = std::make_tuple(bin, channel, nx, ny);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = spectra_.find(key);
+    if (it != spectra_.end()) return it->second;
+  }
+  const Kernel& k = kernels(bin)[std::size_t(channel)];
+  FftWorkspace ws(nx, ny);
+  load_kernel_into(ws, k);
+  ws.forward(0);
+  auto spec = std::make_shared<std::vector<std::complex<float>>>(ws.spectrum(0), ws.spectrum(0) + ws.spectrum_size());
+  std::lock_guard<std::mutex> lock(mu_);
+  // Bounded: spectra of other sizes (other image sizes) are dropped rather than piling up.
+  constexpr std::size_t kMaxBytes = std::size_t(768) << 20;
+  const std::size_t bytes = spec->size() * sizeof(std::complex<float>);
+  if (spectra_bytes_ + bytes > kMaxBytes) {
+    spectra_.clear();
+    spectra_bytes_ = 0;
+  }
+  auto [it, inserted] = spectra_.emplace(key, spec);
+  if (inserted) spectra_bytes_ += bytes;
+  return it->second;
+}
+
 BlurModel parse_blur_model(const std::string& s) {
   if (s == "linear") return BlurModel::Linear;
   if (s == "occlusion") return BlurModel::Occlusion;
@@ -166,7 +195,7 @@ void convolve_direct(const std::vector<float>& in, const Rect& win, const Kernel
 }
 
 // Writes the kernel into the workspace's real buffer with its centre at (0, 0), wrapped.
-void load_kernel(FftWorkspace& ws, const Kernel& k) {
+void load_kernel_into(FftWorkspace& ws, const Kernel& k) {
   float* re = ws.real();
   std::fill(re, re + ws.real_size(), 0.0f);
   const int r = k.size / 2;
@@ -317,7 +346,7 @@ LayerResult compute_layer(const Canvas& cv, int bin, const Rect& bbox, const Rec
         w.inverse(kProduct);
         read_region(w, fwin, region, out);
       };
-      load_kernel(w, ks[c]);
+      load_kernel_into(w, ks[c]);
       w.forward(kKernel);
       convolve_spectrum(w.spectrum(kColour), res.value[c]);
       if (occl) {
@@ -333,6 +362,260 @@ LayerResult compute_layer(const Canvas& cv, int bin, const Rect& bbox, const Rec
   }
   if (err) std::rethrow_exception(err);
   return res;
+}
+
+// ---------------------------------------------------------------- tiles
+// Output tiles of side T (frame coordinates); each reads the canvas window of its region plus the
+// largest kernel radius `pad` on every side, and is transformed at one size (nx, ny) for all tiles,
+// so the kernels' spectra are shared.
+struct TilePlan {
+  int tile = 0, nx = 0, ny = 0, tiles_x = 0, tiles_y = 0;
+  double cost = 0;
+  // Per tile: (bin, pixels in the window), bins ascending.
+  std::vector<std::vector<std::pair<int, int>>> bins;
+};
+
+double fft_cost(int nx, int ny) { return double(nx) * ny * std::log2(double(nx) * ny); }
+
+TilePlan plan_tiles(const Canvas& cv, int W, int H, int T, int pad, int nbins, const ImagingOptions& opt) {
+  TilePlan p;
+  p.tile = T;
+  p.tiles_x = (W + T - 1) / T;
+  p.tiles_y = (H + T - 1) / T;
+  p.nx = fft_size(std::min(T, W) + 2 * pad);
+  p.ny = fft_size(std::min(T, H) + 2 * pad);
+  const bool occl = opt.model == BlurModel::Occlusion;
+  const double unit = fft_cost(p.nx, p.ny);
+  std::vector<int> count(std::size_t(nbins), 0);
+  int kernel_area = (2 * pad + 1) * (2 * pad + 1);
+  std::vector<int> used(std::size_t(nbins), 0);
+  for (int ty = 0; ty < p.tiles_y; ++ty)
+    for (int tx = 0; tx < p.tiles_x; ++tx) {
+      const int x0 = tx * T, y0 = ty * T, x1 = std::min(W, x0 + T) + 2 * pad, y1 = std::min(H, y0 + T) + 2 * pad;
+      std::fill(count.begin(), count.end(), 0);
+      for (int y = y0; y < y1; ++y) {
+        const int* row = cv.bin.data() + std::size_t(y) * cv.w;
+        for (int x = x0; x < x1; ++x) ++count[std::size_t(row[x])];
+      }
+      std::vector<std::pair<int, int>> present;
+      for (int b = 0; b < nbins; ++b)
+        if (count[std::size_t(b)]) present.push_back({b, count[std::size_t(b)]}), used[std::size_t(b)] = 1;
+      // Linear: one forward transform per channel and large bin, one inverse per channel; small bins
+      // scattered (kernel-area multiply-adds per pixel, about 0.4 of an n log n unit each).
+      // Occlusion: per bin the mask and three colours forward, three inverses per channel.
+      if (present.size() == 1)
+        p.cost += 6 * unit;
+      else if (occl)
+        p.cost += double(present.size()) * 13 * unit;
+      else {
+        for (const auto& [b, n] : present)
+          p.cost += n <= opt.scatter_max_pixels ? 3.0 * n * kernel_area * 0.4 : 3 * unit;
+        p.cost += 3 * unit;
+      }
+      p.bins.push_back(std::move(present));
+    }
+  for (int u : used) p.cost += u ? 3 * unit : 0;  // kernel spectra (cached after the first image)
+  return p;
+}
+
+// The cost of the layers algorithm in the same units.
+double layers_cost(const std::vector<Rect>& bboxes, const std::vector<int>& radii, bool occl) {
+  double c = 0;
+  for (std::size_t i = 0; i < bboxes.size(); ++i) {
+    const int r = radii[i];
+    const double u = occl ? fft_cost(fft_size(bboxes[i].w() + 2 * r), fft_size(bboxes[i].h() + 2 * r))
+                          : fft_cost(fft_size(bboxes[i].w() + 2 * r), fft_size(bboxes[i].h() + 2 * r));
+    c += (occl ? 17 : 9) * u;
+  }
+  return c;
+}
+
+struct TileStats {
+  long long transforms = 0, scattered = 0;
+};
+
+// One tile of the linear model: out(region) = sum over bins of h_b * (I M_b), products summed in
+// the frequency domain, small bins scattered into a spatial accumulator.
+void linear_tile(const Canvas& cv, const TilePlan& plan, int tx, int ty, int W, int H, PsfCache& psfs,
+                 const std::vector<std::pair<int, int>>& present, const ImagingOptions& opt, FftWorkspace& ws, Image& out,
+                 TileStats& st) {
+  const int pad = cv.pad, T = plan.tile;
+  const Rect region{tx * T, ty * T, std::min(W, tx * T + T), std::min(H, ty * T + T)};  // frame coordinates
+  const Rect win{region.x0, region.y0, region.x1 + 2 * pad, region.y1 + 2 * pad};       // canvas coordinates
+  const std::size_t ns = ws.spectrum_size();
+  const int rw = region.w(), rh = region.h();
+  std::vector<double> spatial;
+  for (int c = 0; c < cv.channels; ++c) {
+    std::complex<float>* acc = ws.spectrum(1);
+    std::fill(acc, acc + ns, std::complex<float>(0, 0));
+    bool any_fft = false;
+    spatial.assign(std::size_t(rw) * rh, 0.0);
+    const float* plane = cv.plane(c);
+    for (const auto& [b, n] : present) {
+      if (n <= opt.scatter_max_pixels && present.size() > 1) {
+        // Scatter: out(p) += I(q) h(p - q) for each pixel q of the bin, p in the region.
+        const Kernel& k = psfs.kernels(b)[std::size_t(c)];
+        const int r = k.size / 2;
+        for (int y = win.y0; y < win.y1; ++y)
+          for (int x = win.x0; x < win.x1; ++x) {
+            const std::size_t q = std::size_t(y) * cv.w + x;
+            if (cv.bin[q] != b) continue;
+            const double v = plane[q];
+            if (c == 0) ++st.scattered;
+            // Output pixel (px, py) in frame coordinates is canvas (px + pad, py + pad).
+            for (int dy = -r; dy <= r; ++dy) {
+              const int py = y + dy - pad;
+              if (py < region.y0 || py >= region.y1) continue;
+              double* srow = spatial.data() + std::size_t(py - region.y0) * rw;
+              const double* krow = k.v.data() + std::size_t(dy + r) * k.size + r;
+              for (int dx = -r; dx <= r; ++dx) {
+                const int px = x + dx - pad;
+                if (px < region.x0 || px >= region.x1) continue;
+                srow[px - region.x0] += v * krow[dx];
+              }
+            }
+          }
+        continue;
+      }
+      float* re = ws.real();
+      std::fill(re, re + ws.real_size(), 0.0f);
+      for (int y = win.y0; y < win.y1; ++y) {
+        const std::size_t o = std::size_t(y) * cv.w;
+        float* dst = re + std::size_t(y - win.y0) * ws.nx();
+        for (int x = win.x0; x < win.x1; ++x)
+          if (cv.bin[o + x] == b) dst[x - win.x0] = plane[o + x];
+      }
+      ws.forward(0);
+      if (c == 0) ++st.transforms;
+      const auto spec = psfs.spectrum(b, c, ws.nx(), ws.ny());
+      const std::complex<float>* x = ws.spectrum(0);
+      const std::complex<float>* h = spec->data();
+      for (std::size_t i = 0; i < ns; ++i) acc[i] += x[i] * h[i];
+      any_fft = true;
+    }
+    float* o = out.plane(c);
+    if (any_fft) ws.inverse(1);
+    for (int y = 0; y < rh; ++y) {
+      // The region lies `pad` inside the window: transform index (x + pad, y + pad).
+      const float* row = ws.real() + std::size_t(y + pad) * ws.nx() + pad;
+      const double* srow = spatial.data() + std::size_t(y) * rw;
+      float* orow = o + std::size_t(region.y0 + y) * W + region.x0;
+      for (int x = 0; x < rw; ++x) orow[x] = float((any_fft ? double(row[x]) : 0.0) + srow[x]);
+    }
+  }
+}
+
+// One tile of the occlusion model: bins back to front, each blurred colour and alpha normalised by
+// the blurred cumulative alpha E_b = h_b * (M_1 + ... + M_b) (its spectrum a running sum), then
+// composited front over back.
+void occlusion_tile(const Canvas& cv, const TilePlan& plan, int tx, int ty, int W, int H, PsfCache& psfs,
+                    const std::vector<std::pair<int, int>>& present, const ImagingOptions& opt, FftWorkspace& ws, Image& out,
+                    TileStats& st) {
+  const int pad = cv.pad, T = plan.tile;
+  const Rect region{tx * T, ty * T, std::min(W, tx * T + T), std::min(H, ty * T + T)};
+  const Rect win{region.x0, region.y0, region.x1 + 2 * pad, region.y1 + 2 * pad};
+  const std::size_t ns = ws.spectrum_size();
+  const int rw = region.w(), rh = region.h(), nc = cv.channels;
+  enum { kScratch = 0, kMask = 1, kCum = 2, kColour = 3, kProduct = 4 };
+  std::complex<float>* cum = ws.spectrum(kCum);
+  std::fill(cum, cum + ns, std::complex<float>(0, 0));
+  std::vector<std::vector<float>> comp(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
+  std::vector<float> value(comp[0].size()), ba(comp[0].size());
+  auto load_masked = [&](int b, const float* plane) {
+    float* re = ws.real();
+    std::fill(re, re + ws.real_size(), 0.0f);
+    for (int y = win.y0; y < win.y1; ++y) {
+      const std::size_t o = std::size_t(y) * cv.w;
+      float* dst = re + std::size_t(y - win.y0) * ws.nx();
+      for (int x = win.x0; x < win.x1; ++x)
+        if (cv.bin[o + x] == b) dst[x - win.x0] = plane ? plane[o + x] : 1.0f;
+    }
+  };
+  auto inverse_product = [&](const std::complex<float>* a, const std::complex<float>* h, std::vector<float>& dst) {
+    std::complex<float>* p = ws.spectrum(kProduct);
+    for (std::size_t i = 0; i < ns; ++i) p[i] = a[i] * h[i];
+    ws.inverse(kProduct);
+    for (int y = 0; y < rh; ++y)
+      std::copy_n(ws.real() + std::size_t(y + pad) * ws.nx() + pad, rw, dst.data() + std::size_t(y) * rw);
+  };
+  for (const auto& [b, n] : present) {
+    (void)n;
+    load_masked(b, nullptr);
+    ws.forward(kMask);
+    ++st.transforms;
+    const std::complex<float>* mask = ws.spectrum(kMask);
+    for (std::size_t i = 0; i < ns; ++i) cum[i] += mask[i];
+    for (int c = 0; c < nc; ++c) {
+      const auto spec = psfs.spectrum(b, c, ws.nx(), ws.ny());
+      load_masked(b, cv.plane(c));
+      ws.forward(kColour);
+      inverse_product(ws.spectrum(kColour), spec->data(), value);
+      inverse_product(mask, spec->data(), ba);
+      std::vector<float>& e = comp[std::size_t(c)];  // composite so far; E goes in a scratch below
+      std::vector<float> bc(value.size());
+      inverse_product(cum, spec->data(), bc);
+      for (std::size_t i = 0; i < value.size(); ++i) {
+        const float ei = bc[i];
+        if (ei > float(opt.min_blurred_alpha)) {
+          const float a = std::clamp(ba[i] / ei, 0.0f, 1.0f);
+          e[i] = value[i] / ei + (1.0f - a) * e[i];
+        }
+      }
+    }
+  }
+  for (int c = 0; c < nc; ++c) {
+    float* o = out.plane(c);
+    for (int y = 0; y < rh; ++y) std::copy_n(comp[std::size_t(c)].data() + std::size_t(y) * rw, rw, o + std::size_t(region.y0 + y) * W + region.x0);
+  }
+}
+
+void run_tiles(const Canvas& cv, const TilePlan& plan, int W, int H, PsfCache& psfs, const ImagingOptions& opt, Image& out,
+               TileStats& total) {
+  const int n = plan.tiles_x * plan.tiles_y;
+  // The kernels' spectra first (in parallel), so the tiles only read the cache.
+  std::vector<int> bins;
+  for (const auto& t : plan.bins)
+    for (const auto& [b, c] : t) bins.push_back(b);
+  std::sort(bins.begin(), bins.end());
+  bins.erase(std::unique(bins.begin(), bins.end()), bins.end());
+  std::exception_ptr err;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int i = 0; i < int(bins.size()) * cv.channels; ++i) {
+    try {
+      psfs.spectrum(bins[std::size_t(i / cv.channels)], i % cv.channels, plan.nx, plan.ny);
+    } catch (...) {
+#pragma omp critical
+      err = std::current_exception();
+    }
+  }
+  if (err) std::rethrow_exception(err);
+  std::vector<TileStats> st(std::size_t(std::max(1, thread_count())));
+#pragma omp parallel
+  {
+    std::unique_ptr<FftWorkspace> ws;
+    TileStats mine;
+#pragma omp for schedule(dynamic, 1)
+    for (int i = 0; i < n; ++i) {
+      try {
+        if (!ws) ws = std::make_unique<FftWorkspace>(plan.nx, plan.ny);
+        const auto& present = plan.bins[std::size_t(i)];
+        const int tx = i % plan.tiles_x, ty = i / plan.tiles_x;
+        if (opt.model == BlurModel::Occlusion && present.size() > 1)
+          occlusion_tile(cv, plan, tx, ty, W, H, psfs, present, opt, *ws, out, mine);
+        else
+          linear_tile(cv, plan, tx, ty, W, H, psfs, present, opt, *ws, out, mine);
+      } catch (...) {
+#pragma omp critical
+        err = std::current_exception();
+      }
+    }
+#pragma omp critical
+    {
+      total.transforms += mine.transforms;
+      total.scattered += mine.scattered;
+    }
+  }
+  if (err) std::rethrow_exception(err);
 }
 }  // namespace
 
@@ -369,6 +652,45 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     const int r = psfs.radius(b);
     const Rect region = intersect(dilate(bbox[b], r), cv.frame());
     if (!region.empty()) layers.push_back({b, r, intersect(bbox[b], dilate(region, r)), region});
+  }
+
+  // The cheaper algorithm by the cost model (imaging.h), unless one is asked for.
+  const bool occl_model = opt.model == BlurModel::Occlusion && layers.size() > 1;
+  ImagingOptions eff = opt;
+  if (!occl_model) eff.model = BlurModel::Linear;
+  std::vector<Rect> lb;
+  std::vector<int> lr;
+  for (const auto& L : layers) lb.push_back(L.bbox), lr.push_back(L.radius);
+  const double cost_layers = layers_cost(lb, lr, occl_model);
+  TilePlan best;
+  best.cost = -1;
+  if (opt.algorithm != ImagingAlgorithm::Layers && layers.size() > 1) {
+    std::vector<int> sides;
+    if (opt.tile_px > 0) sides = {opt.tile_px};
+    else sides = {64, 96, 128, 192, 256, 384, 512, std::max(rgb.width, rgb.height)};
+    for (int T : sides) {
+      TilePlan p = plan_tiles(cv, rgb.width, rgb.height, T, pad, nb, eff);
+      if (best.cost < 0 || p.cost < best.cost) best = std::move(p);
+    }
+  }
+  const bool use_tiles = best.cost >= 0 && (opt.algorithm == ImagingAlgorithm::Tiles || best.cost < cost_layers);
+  if (use_tiles) {
+    Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
+    TileStats ts;
+    run_tiles(cv, best, rgb.width, rgb.height, psfs, eff, out, ts);
+    if (stats) {
+      *stats = ImagingStats{};
+      stats->occupied_bins = int(bins.size());
+      stats->pad_px = pad;
+      stats->psf_seconds = psf_s;
+      stats->blur_seconds = since(t1);
+      stats->algorithm = "tiles";
+      stats->tile_px = best.tile;
+      stats->tiles = best.tiles_x * best.tiles_y;
+      stats->tile_transforms = ts.transforms;
+      stats->scattered_pixels = ts.scattered;
+    }
+    return out;
   }
 
   Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
@@ -417,6 +739,7 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     }
   }
   if (stats) {
+    stats->algorithm = "layers";
     stats->occupied_bins = int(bins.size());
     stats->fft_layers = fft_layers;
     stats->direct_layers = int(layers.size()) - fft_layers;
@@ -485,7 +808,7 @@ Image coded_image_plain_linear(const Image& rgb, const PsiMap& map, PsfCache& ps
         for (std::size_t i = 0; i < layer.size(); ++i) layer[i] = cv.bin[i] == k ? cv.plane(c)[i] : 0.0f;
         load_window(ws, layer, win);
         ws.forward(0);
-        load_kernel(ws, psfs.kernels(k)[c]);
+        load_kernel_into(ws, psfs.kernels(k)[c]);
         ws.forward(1);
         auto* a = ws.spectrum(0);
         const auto* h = ws.spectrum(1);

@@ -75,6 +75,14 @@ TEST(Ssim, MatchesBruteForceSummationOnRandomImages) {
     for (auto& v : y.data) v = float(0.7 * v + 0.3 * r.uniform());
     EXPECT_NEAR(ssim(x, y), ssim_brute(x, y, 1.0), 1e-6) << w << "x" << h;
   }
+  // Dark images (means ~0.01): there the stabilising constants C1 and C2 carry weight, so a wrong
+  // K1 or K2 shows.
+  Image x = random_image(23, 19, 1, 9), y = x;
+  Rng r(99);
+  for (auto& v : x.data) v *= 0.02f;
+  for (auto& v : y.data) v = float(0.01 * r.uniform());
+  EXPECT_NEAR(ssim(x, y), ssim_brute(x, y, 1.0), 1e-6);
+  EXPECT_LT(ssim(x, y), 0.9);
 }
 
 TEST(Ssim, DataRangeScalesConstants) {

@@ -316,7 +316,6 @@ TEST(Optics, AsymmetricAberrationsUseTheMftAndBreakSymmetry) {
   Optics o(c);
   EXPECT_FALSE(o.radially_symmetric());
   auto k = o.channel_psf_raw(2, 0.0, 21);
-  EXPECT_NEAR(k.at(5, 10), k.at(5, 10), 0);
   EXPECT_GT(std::fabs(k.at(7, 10) - k.at(13, 10)), 1e-3 * max_value(k));  // x asymmetric
   EXPECT_NEAR(k.at(10, 7), k.at(10, 13), 1e-6 * max_value(k));            // y mirror-symmetric
 }

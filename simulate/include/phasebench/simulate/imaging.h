@@ -11,12 +11,23 @@
 //             composited front over back: out = l_k + (1 - a_k) out. The normalisation by the
 //             blurred cumulative alpha fills what an occluder hides, so no halos.
 //
-// Work is done only where the scene needs it: PSFs for the occupied Psi bins only, each layer on
-// its bounding box plus the kernel margin, convolved directly (small kernels) or by FFT (FFTW r2c,
-// one transform size per layer, plans reused). Borders are reflective (reflect-101 padding by the
-// largest kernel radius), convolution is linear, never circular, where it is read. Layers run in
-// parallel and are accumulated in a fixed order, so the output does not depend on the thread count.
+// Work is done only where the scene needs it, by one of two algorithms chosen per image from a cost
+// model (ImagingOptions::algorithm):
+//   layers  each occupied Psi bin on its bounding box plus the kernel margin, convolved directly
+//           (small kernels) or by FFT (FFTW r2c, one transform size per layer): cheap when each bin
+//           covers a compact region (layered synthetic scenes);
+//   tiles   the frame in T x T tiles, each transformed once per bin present in the tile plus the
+//           kernel margin; the linear model accumulates the products in the frequency domain (one
+//           inverse transform per channel and tile), bins with a handful of pixels in a tile are
+//           scattered directly, and the kernels' spectra at the tile size are computed once per bin
+//           and kept in the PSF cache: cost that follows what each tile holds, for real depth maps
+//           whose bins each span the whole frame.
+// Borders are reflective (reflect-101 padding by the largest kernel radius); convolution is
+// linear, never circular, where it is read. Work runs in parallel and is combined in a fixed order,
+// so the output does not depend on the thread count.
+#include <complex>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -28,7 +39,8 @@
 
 namespace phasebench::simulate {
 
-// The per-channel PSFs of Psi bins, computed on first use and kept; thread-safe.
+// The per-channel PSFs of Psi bins, computed on first use and kept; thread-safe. Also keeps the
+// kernels' spectra at the transform sizes the tiled algorithm used (up to a memory bound).
 class PsfCache {
  public:
   explicit PsfCache(const Optics& optics) : optics_(optics) {}
@@ -37,19 +49,28 @@ class PsfCache {
   const std::vector<Kernel>& kernels(int bin);  // one unit-sum kernel per channel
   int radius(int bin);                          // largest kernel half-size over the channels
   std::size_t size() const;
+  // The r2c spectrum (ny x (nx/2+1)) of channel c's kernel of `bin`, centred at the origin.
+  std::shared_ptr<const std::vector<std::complex<float>>> spectrum(int bin, int channel, int nx, int ny);
 
  private:
   const Optics& optics_;
   mutable std::mutex mu_;
   std::map<int, std::unique_ptr<std::vector<Kernel>>> cache_;
+  std::map<std::tuple<int, int, int, int>, std::shared_ptr<const std::vector<std::complex<float>>>> spectra_;
+  std::size_t spectra_bytes_ = 0;
 };
 
 enum class BlurModel { Linear, Occlusion };
 BlurModel parse_blur_model(const std::string& s);  // "linear" or "occlusion"
 std::string to_string(BlurModel m);
 
+enum class ImagingAlgorithm { Auto, Layers, Tiles };
+
 struct ImagingOptions {
   BlurModel model = BlurModel::Occlusion;
+  ImagingAlgorithm algorithm = ImagingAlgorithm::Auto;  // Auto: the cheaper by the cost model
+  int tile_px = 0;            // tiles: the tile side (0: chosen by the cost model)
+  int scatter_max_pixels = 48;  // tiles, linear model: a bin with at most this many pixels in a tile is scattered directly
   // Layers whose largest kernel is at most this many pixels wide are convolved directly, larger
   // ones by FFT (the crossover measured by bench_imaging; 0 forces FFT everywhere).
   int direct_max_kernel_px = 7;
@@ -59,6 +80,9 @@ struct ImagingOptions {
 
 struct ImagingStats {
   int occupied_bins = 0, fft_layers = 0, direct_layers = 0, pad_px = 0;
+  std::string algorithm;       // "layers" or "tiles"
+  int tile_px = 0, tiles = 0;  // tiles: their side and count
+  long long tile_transforms = 0, scattered_pixels = 0;  // tiles: forward transforms of layer windows; pixels scattered directly
   double psf_seconds = 0, blur_seconds = 0;
 };
 

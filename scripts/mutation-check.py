@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""Mutation check: plants representative bugs, one at a time, in copies of hot files, rebuilds the
+library, and fails when a mutant survives the fast tests that should catch it (issue "Tests that
+can fail"). Uses the release build tree (libraries are shared, so only the mutated library is
+rebuilt; the test binaries are not relinked). Every file is restored and the library rebuilt at the
+end, also on failure or interruption.
+
+  scripts/mutation-check.py            all mutants
+  scripts/mutation-check.py NAME ...   only these
+Add a mutant to MUTANTS whenever a bug is found that no test caught."""
+import os, subprocess, sys, time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BUILD = os.path.join(ROOT, "build", "release")
+T = os.path.join(BUILD, "tests")
+
+# name, file, original snippet (must occur exactly once), mutated snippet, library target, tests that must fail
+MUTANTS = [
+    ("occlusion-alpha-direction", "simulate/src/imaging.cpp",
+     "if (occl) cumulative[d] = cv.bin[s] <= bin ? 1.0f : 0.0f;", "if (occl) cumulative[d] = cv.bin[s] >= bin ? 1.0f : 0.0f;",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("tiles-cumulative-not-accumulated", "simulate/src/imaging.cpp",
+     "for (std::size_t i = 0; i < ns; ++i) cum[i] += mask[i];", "for (std::size_t i = 0; i < ns; ++i) cum[i] = mask[i];",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("fft-kernel-flipped", "simulate/src/imaging.cpp",
+     "const int x = (dx + ws.nx()) % ws.nx(), y = (dy + ws.ny()) % ws.ny();",
+     "const int x = (-dx + ws.nx()) % ws.nx(), y = (-dy + ws.ny()) % ws.ny();",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("fft-kernel-transposed", "simulate/src/imaging.cpp",
+     "re[std::size_t(y) * ws.nx() + x] = float(k.at(dx + r, dy + r));", "re[std::size_t(y) * ws.nx() + x] = float(k.at(dy + r, dx + r));",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("direct-convolution-is-correlation", "simulate/src/imaging.cpp",
+     "const float* src = row - dx;", "const float* src = row + dx;",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("scatter-flipped", "simulate/src/imaging.cpp",
+     "const int px = x + dx - pad;", "const int px = x - dx - pad;",
+     "phasebench_simulate", [("optics_test", "ImagingReference.*")]),
+    ("defocus-sign-in-hankel-path", "simulate/src/optics.cpp",
+     "const double ph = sc * (psi * r * r + zernike_phase_ref(r, 0)) + mc * mask_phase_ref(r);",
+     "const double ph = sc * (-psi * r * r + zernike_phase_ref(r, 0)) + mc * mask_phase_ref(r);",
+     "phasebench_simulate", [("optics_test", "Optics.HankelPsfEqualsBruteForcePupilQuadrature")]),
+    ("hankel-cache-ignores-nodes", "simulate/src/optics.cpp",
+     "key.append(reinterpret_cast<const char*>(nodes.rho.data()), nodes.rho.size() * sizeof(double));\n"
+     "  key.append(reinterpret_cast<const char*>(nodes.weight.data()), nodes.weight.size() * sizeof(double));",
+     "key.append(std::to_string(nodes.rho.size()));",
+     "phasebench_simulate", [("optics_test", "Optics.HankelPsfEqualsBruteForcePupilQuadrature")]),
+    ("cholesky-pivot-sign", "methods/sparse/src/omp.cpp",
+     "const double pivot = 1.0 - ws.w.head(n).squaredNorm();", "const double pivot = 1.0 + ws.w.head(n).squaredNorm();",
+     "phasebench_sparse", [("sparse_test", "BatchOmp.*")]),
+    ("ssim-c1-constant", "metrics/src/image_metrics.cpp",
+     "const double C1 = (opt.k1 * opt.data_range) * (opt.k1 * opt.data_range);",
+     "const double C1 = (opt.k2 * opt.data_range) * (opt.k1 * opt.data_range);",
+     "phasebench_metrics", [("metrics_test", "Ssim.*")]),
+    ("bayer-phase-rggb", "simulate/src/sensor.cpp",
+     "{0, 1, 1, 2},  // RGGB", "{1, 0, 2, 1},  // RGGB",
+     "phasebench_simulate", [("optics_test", "Sensor.*")]),
+    ("mape-relative-to-estimate", "metrics/src/depth_metrics.cpp",
+     "rel += std::fabs(p - g) / g;", "rel += std::fabs(p - g) / p;",
+     "phasebench_metrics", [("metrics_test", "DepthMetrics.*")]),
+    ("psi-class-rounding", "metrics/src/classification.cpp",
+     "return std::clamp(int(std::lround((psi - first) / step)), 0, count - 1);",
+     "return std::clamp(int(std::floor((psi - first) / step)), 0, count - 1);",
+     "phasebench_metrics", [("metrics_test", "Confusion.*")]),
+    ("harness-psnr-in-linear-light", "benchmark/harness/src/scoring.cpp",
+     "const Image ref = linear_to_srgb(t.aif), test = linear_to_srgb(rgb);", "const Image ref = t.aif, test = rgb;",
+     "phasebench_bench", [("bench_test", "Scoring.*")]),
+    ("harness-mad-textured-uses-the-flat-mask", "benchmark/harness/src/scoring.cpp",
+     'metrics::psi_errors(psi, t.psi, &tex).mad', 'metrics::psi_errors(psi, t.psi, &flat).mad',
+     "phasebench_bench", [("bench_test", "Scoring.*")]),
+    ("bootstrap-interval-of-the-median", "benchmark/harness/src/leaderboard.cpp",
+     '{"ci95", {ci.lo, ci.hi}}', '{"ci95", {median(f), ci.hi}}',
+     "phasebench_bench", [("bench_test", "Scoring.*")]),
+]
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
+
+
+def build(target):
+    r = run(["cmake", "--build", "--preset", "release", "--target", target])
+    return r.returncode == 0, r.stdout[-2000:]
+
+
+def main(names):
+    todo = [m for m in MUTANTS if not names or m[0] in names]
+    if names and len(todo) != len(names):
+        sys.exit("mutation-check: unknown mutant(s): " + ", ".join(set(names) - {m[0] for m in MUTANTS}))
+    survived, results = [], []
+    touched = set()
+    try:
+        for name, rel, orig, mutant, target, tests in todo:
+            path = os.path.join(ROOT, rel)
+            src = open(path).read()
+            if src.count(orig) != 1:
+                sys.exit(f"mutation-check: {name}: the original snippet occurs {src.count(orig)} times in {rel}; update the mutant")
+            t0 = time.time()
+            touched.add((path, src, target))
+            open(path, "w").write(src.replace(orig, mutant))
+            ok, log = build(target)
+            open(path, "w").write(src)
+            if not ok:
+                sys.exit(f"mutation-check: {name}: the mutant does not compile; fix the mutant\n{log}")
+            killed_by = []
+            for binary, flt in tests:
+                r = run([os.path.join(T, binary), "--gtest_filter=" + flt, "--gtest_brief=1"], timeout=600)
+                if r.returncode != 0:
+                    killed_by.append(f"{binary} {flt}")
+            status = "killed" if killed_by else "SURVIVED"
+            if not killed_by:
+                survived.append(name)
+            results.append((name, status, ", ".join(killed_by), time.time() - t0))
+            print(f"{name:45s} {status:9s} {time.time() - t0:6.1f} s  {', '.join(killed_by)}", flush=True)
+    finally:
+        for path, src, target in touched:
+            open(path, "w").write(src)
+        for target in sorted({t for _, _, t in touched}):
+            build(target)
+    print(f"mutation-check: {len(results) - len(survived)} of {len(results)} mutants killed")
+    if survived:
+        sys.exit("mutation-check: survived (no test caught them): " + ", ".join(survived))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
