@@ -19,7 +19,8 @@ endfunction()
 phasebench_bench(bench_metrics suites/bench_metrics.cpp)
 phasebench_bench(bench_optics suites/bench_optics.cpp)
 phasebench_bench(bench_imaging suites/bench_imaging.cpp)
-target_compile_definitions(bench_imaging PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}")
+target_compile_definitions(bench_imaging PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}"
+  PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 phasebench_bench(bench_sparse suites/bench_sparse.cpp)
 target_link_libraries(bench_sparse PRIVATE phasebench::sparse)
 target_compile_definitions(bench_sparse PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}"
@@ -45,3 +46,7 @@ target_link_libraries(instr_kernels PRIVATE Eigen3::Eigen nlohmann_json::nlohman
 target_compile_definitions(instr_kernels PRIVATE PHASEBENCH_CONFIG_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}/configs"
   PHASEBENCH_SOURCE_DIR_DEFAULT="${PHASEBENCH_SOURCE_DIR}"
   PHASEBENCH_MODELS_DEFAULT="${PHASEBENCH_SOURCE_DIR}/models")
+
+# Inputs for peer implementations of the imaging model (benchmark/peers/scipy_layers.py).
+phasebench_bench(export_imaging_case peers/export_imaging_case.cpp)
+target_compile_definitions(export_imaging_case PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}")

@@ -6,11 +6,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <mutex>
 
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/parallel.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/simulate/imaging.h"
+#include "phasebench/simulate/psi_map.h"
 #include "phasebench/simulate/sensor.h"
 
 using namespace phasebench;
@@ -65,7 +67,81 @@ const Scene& scene() {
   static Scene s;
   return s;
 }
+// Real depth maps: two 1024x512 Blender scenes (benchmark/data/render-*-depth.exr, rendered by
+// `phasebench render --preset tauagent`), thesis-kowa, the Kodak texture: 51-52 occupied Psi bins.
+// Scene 2 is the outdoor map with a 3 % per-pixel depth jitter (surface relief below a pixel's
+// footprint, as on displaced or textured surfaces): its bins are scattered over the whole frame, the
+// case where one transform per bin over the frame is the plain approach's cost.
+struct RealScene {
+  Image rgb;
+  PsiMap map;
+};
+const RealScene& real_scene(int which) {
+  static RealScene s[3];
+  static std::once_flag once[3];
+  std::call_once(once[which], [which] {
+    const std::filesystem::path f = std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "benchmark" / "data" /
+                                    (which == 1 ? "render-indoor-depth.exr" : "render-outdoor-depth.exr");
+    Image z = read_scalar_map(f, {"Z", "R"});
+    if (which == 2) {
+      Rng rng(5);
+      for (float& v : z.data)
+        if (v < 1e9f) v = float(v * std::exp(0.03 * rng.normal()));
+    }
+    s[which].rgb = texture(z.width, z.height);
+    s[which].map = psi_map_from_depth(optics(), z);
+  });
+  return s[which];
+}
 }  // namespace
+
+// Real depth: model (0 linear, 1 occlusion), algorithm (0 auto, 1 layers, 2 tiles), threads, scene
+// (0 outdoor, 1 indoor). PSFs and the kernels' spectra are cached across iterations (a dataset build
+// reuses them); the first call, outside the timing, fills them.
+static void BM_RealDepth(benchmark::State& st) {
+  set_thread_count(int(st.range(2)));
+  const RealScene& sc = real_scene(int(st.range(3)));
+  PsfCache psfs(optics());
+  ImagingOptions opt;
+  opt.model = st.range(0) ? BlurModel::Occlusion : BlurModel::Linear;
+  opt.algorithm = st.range(1) == 0 ? ImagingAlgorithm::Auto : st.range(1) == 1 ? ImagingAlgorithm::Layers : ImagingAlgorithm::Tiles;
+  ImagingStats stats;
+  form_coded_image(sc.rgb, sc.map, psfs, opt, &stats);
+  for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(sc.rgb, sc.map, psfs, opt, &stats));
+  st.counters["bins"] = stats.occupied_bins;
+  st.counters["tile_px"] = stats.tile_px;
+  st.counters["transforms"] = double(stats.tile_transforms);
+  st.SetLabel(to_string(opt.model) + ", " + stats.algorithm + (st.range(3) == 1 ? ", indoor" : st.range(3) == 2 ? ", outdoor jittered" : ", outdoor"));
+}
+BENCHMARK(BM_RealDepth)->ArgsProduct({{0, 1}, {0, 1, 2}, {1, 2}, {0, 1, 2}})->ArgNames({"occlusion", "algorithm", "threads", "scene"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
+
+// Time against image size (0.25-4 MP): the outdoor depth map and texture resampled (nearest) to the
+// size, linear and occlusion, 2 threads, automatic algorithm.
+static void BM_RealDepthSize(benchmark::State& st) {
+  set_thread_count(2);
+  const RealScene& base = real_scene(0);
+  const double mp = double(st.range(1)) / 4.0;
+  const int w = int(std::lround(std::sqrt(mp * 1e6 * 2))), h = w / 2;
+  Image psi(w, h, {"Psi"});
+  const Image bp = psi_image(camera(), base.map);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
+  const PsiMap m = psi_map_from_psi(camera(), psi);
+  const Image rgb = texture(w, h);
+  PsfCache psfs(optics());
+  ImagingOptions opt;
+  opt.model = st.range(0) ? BlurModel::Occlusion : BlurModel::Linear;
+  ImagingStats stats;
+  form_coded_image(rgb, m, psfs, opt, &stats);
+  for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(rgb, m, psfs, opt, &stats));
+  st.counters["megapixels"] = double(w) * h / 1e6;
+  st.counters["bins"] = stats.occupied_bins;
+  st.counters["tile_px"] = stats.tile_px;
+  st.SetLabel(to_string(opt.model) + ", " + stats.algorithm);
+}
+BENCHMARK(BM_RealDepthSize)->ArgsProduct({{0, 1}, {1, 2, 4, 8, 16}})->ArgNames({"occlusion", "quarter_mp"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
 
 static void BM_CodedImage(benchmark::State& st) {
   set_thread_count(int(st.range(1)));

@@ -365,67 +365,83 @@ LayerResult compute_layer(const Canvas& cv, int bin, const Rect& bbox, const Rec
 }
 
 // ---------------------------------------------------------------- tiles
-// Output tiles of side T (frame coordinates); each reads the canvas window of its region plus the
-// largest kernel radius `pad` on every side, and is transformed at one size (nx, ny) for all tiles,
-// so the kernels' spectra are shared.
+// FFT cost in n log n units, with the penalty measured for transforms that leave the cache
+// (FFTW_ESTIMATE r2c on this class of CPU: 0.20 ns per n log n up to 2^18 points, 0.26 at 2^19.5,
+// 0.31 at 2^20.3). Deterministic: the algorithm choice never depends on a timing.
+double fft_cost(int nx, int ny) {
+  const double n = double(nx) * ny, l = std::log2(n);
+  return n * l * (1 + 0.25 * std::max(0.0, l - 18));
+}
+
+// Tiles of side T. Linear model: overlap-add over the canvas (each input pixel in one tile; a tile's
+// blurred block reaches `pad` beyond it). Occlusion: overlap-save over the frame (each output pixel
+// in one tile, which reads its window, the tile plus `pad` on every side). One transform size for
+// every tile, so the kernels' spectra are shared.
 struct TilePlan {
-  int tile = 0, nx = 0, ny = 0, tiles_x = 0, tiles_y = 0;
+  bool overlap_add = false;
+  int tile = 0, nx = 0, ny = 0, tiles_x = 0, tiles_y = 0, pad = 0;
   double cost = 0;
-  // Per tile: (bin, pixels in the window), bins ascending.
-  std::vector<std::vector<std::pair<int, int>>> bins;
+  std::vector<std::vector<std::pair<int, int>>> bins;  // per tile: (bin, pixels), bins ascending
+  // Canvas rectangles: the pixels a tile reads and the region it writes.
+  Rect input(int i, const Canvas& cv) const {
+    const int tx = i % tiles_x, ty = i / tiles_x;
+    if (overlap_add) return intersect({tx * tile, ty * tile, tx * tile + tile, ty * tile + tile}, {0, 0, cv.w, cv.h});
+    const Rect o = output(i, cv);
+    return dilate(o, pad);
+  }
+  Rect output(int i, const Canvas& cv) const {
+    const int tx = i % tiles_x, ty = i / tiles_x;
+    if (overlap_add) return intersect(dilate(input(i, cv), pad), cv.frame());
+    return intersect({pad + tx * tile, pad + ty * tile, pad + tx * tile + tile, pad + ty * tile + tile}, cv.frame());
+  }
 };
 
-double fft_cost(int nx, int ny) { return double(nx) * ny * std::log2(double(nx) * ny); }
-
-TilePlan plan_tiles(const Canvas& cv, int W, int H, int T, int pad, int nbins, const ImagingOptions& opt) {
+TilePlan plan_tiles(const Canvas& cv, int T, int nbins, const ImagingOptions& opt) {
   TilePlan p;
+  p.overlap_add = opt.model != BlurModel::Occlusion;
   p.tile = T;
-  p.tiles_x = (W + T - 1) / T;
-  p.tiles_y = (H + T - 1) / T;
-  p.nx = fft_size(std::min(T, W) + 2 * pad);
-  p.ny = fft_size(std::min(T, H) + 2 * pad);
-  const bool occl = opt.model == BlurModel::Occlusion;
+  p.pad = cv.pad;
+  const Rect frame = cv.frame();
+  const int span_x = p.overlap_add ? cv.w : frame.w(), span_y = p.overlap_add ? cv.h : frame.h();
+  p.tiles_x = (span_x + T - 1) / T;
+  p.tiles_y = (span_y + T - 1) / T;
+  p.nx = fft_size(std::min(T, span_x) + 2 * cv.pad);
+  p.ny = fft_size(std::min(T, span_y) + 2 * cv.pad);
   const double unit = fft_cost(p.nx, p.ny);
-  std::vector<int> count(std::size_t(nbins), 0);
-  int kernel_area = (2 * pad + 1) * (2 * pad + 1);
-  std::vector<int> used(std::size_t(nbins), 0);
-  for (int ty = 0; ty < p.tiles_y; ++ty)
-    for (int tx = 0; tx < p.tiles_x; ++tx) {
-      const int x0 = tx * T, y0 = ty * T, x1 = std::min(W, x0 + T) + 2 * pad, y1 = std::min(H, y0 + T) + 2 * pad;
-      std::fill(count.begin(), count.end(), 0);
-      for (int y = y0; y < y1; ++y) {
-        const int* row = cv.bin.data() + std::size_t(y) * cv.w;
-        for (int x = x0; x < x1; ++x) ++count[std::size_t(row[x])];
-      }
-      std::vector<std::pair<int, int>> present;
-      for (int b = 0; b < nbins; ++b)
-        if (count[std::size_t(b)]) present.push_back({b, count[std::size_t(b)]}), used[std::size_t(b)] = 1;
-      // Linear: one forward transform per channel and large bin, one inverse per channel; small bins
-      // scattered (kernel-area multiply-adds per pixel, about 0.4 of an n log n unit each).
-      // Occlusion: per bin the mask and three colours forward, three inverses per channel.
-      if (present.size() == 1)
-        p.cost += 6 * unit;
-      else if (occl)
-        p.cost += double(present.size()) * 13 * unit;
-      else {
-        for (const auto& [b, n] : present)
-          p.cost += n <= opt.scatter_max_pixels ? 3.0 * n * kernel_area * 0.4 : 3 * unit;
-        p.cost += 3 * unit;
-      }
-      p.bins.push_back(std::move(present));
+  const double kernel_area = double(2 * cv.pad + 1) * (2 * cv.pad + 1);
+  std::vector<int> count(std::size_t(nbins), 0), used(std::size_t(nbins), 0);
+  for (int i = 0; i < p.tiles_x * p.tiles_y; ++i) {
+    const Rect r = p.input(i, cv);
+    std::fill(count.begin(), count.end(), 0);
+    for (int y = r.y0; y < r.y1; ++y) {
+      const int* row = cv.bin.data() + std::size_t(y) * cv.w;
+      for (int x = r.x0; x < r.x1; ++x) ++count[std::size_t(row[x])];
     }
+    std::vector<std::pair<int, int>> present;
+    for (int b = 0; b < nbins; ++b)
+      if (count[std::size_t(b)]) present.push_back({b, count[std::size_t(b)]}), used[std::size_t(b)] = 1;
+    // Per transform also ~1 unit of copying, masking and multiply-adds over the spectrum.
+    if (!p.overlap_add)
+      p.cost += present.size() == 1 ? 6 * unit : double(present.size()) * 15 * unit;  // 4 forward + 9 inverse + products
+    else {
+      for (const auto& [b, n] : present)
+        p.cost += n <= opt.scatter_max_pixels ? 3.0 * n * kernel_area * 0.4 : 4.5 * unit;
+      p.cost += 3 * unit;
+    }
+    p.bins.push_back(std::move(present));
+  }
   for (int u : used) p.cost += u ? 3 * unit : 0;  // kernel spectra (cached after the first image)
   return p;
 }
 
-// The cost of the layers algorithm in the same units.
+// The cost of the layers algorithm in the same units (per layer and channel: colour and kernel
+// forward, one inverse; occlusion two more inverses and the alpha and cumulative transforms).
 double layers_cost(const std::vector<Rect>& bboxes, const std::vector<int>& radii, bool occl) {
   double c = 0;
   for (std::size_t i = 0; i < bboxes.size(); ++i) {
     const int r = radii[i];
-    const double u = occl ? fft_cost(fft_size(bboxes[i].w() + 2 * r), fft_size(bboxes[i].h() + 2 * r))
-                          : fft_cost(fft_size(bboxes[i].w() + 2 * r), fft_size(bboxes[i].h() + 2 * r));
-    c += (occl ? 17 : 9) * u;
+    const Rect w = dilate(bboxes[i], r);
+    c += occl ? 20 * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r)) : 10 * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r));
   }
   return c;
 }
@@ -434,142 +450,185 @@ struct TileStats {
   long long transforms = 0, scattered = 0;
 };
 
-// One tile of the linear model: out(region) = sum over bins of h_b * (I M_b), products summed in
-// the frequency domain, small bins scattered into a spatial accumulator.
-void linear_tile(const Canvas& cv, const TilePlan& plan, int tx, int ty, int W, int H, PsfCache& psfs,
-                 const std::vector<std::pair<int, int>>& present, const ImagingOptions& opt, FftWorkspace& ws, Image& out,
-                 TileStats& st) {
-  const int pad = cv.pad, T = plan.tile;
-  const Rect region{tx * T, ty * T, std::min(W, tx * T + T), std::min(H, ty * T + T)};  // frame coordinates
-  const Rect win{region.x0, region.y0, region.x1 + 2 * pad, region.y1 + 2 * pad};       // canvas coordinates
+// acc += x * h over n complex values, written out (std::complex's operator* checks for NaN and
+// does not vectorise).
+void multiply_add(std::complex<float>* acc, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
+  float* a = reinterpret_cast<float*>(acc);
+  const float* p = reinterpret_cast<const float*>(x);
+  const float* q = reinterpret_cast<const float*>(h);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float xr = p[2 * i], xi = p[2 * i + 1], hr = q[2 * i], hi = q[2 * i + 1];
+    a[2 * i] += xr * hr - xi * hi;
+    a[2 * i + 1] += xr * hi + xi * hr;
+  }
+}
+void multiply(std::complex<float>* out, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
+  float* a = reinterpret_cast<float*>(out);
+  const float* p = reinterpret_cast<const float*>(x);
+  const float* q = reinterpret_cast<const float*>(h);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float xr = p[2 * i], xi = p[2 * i + 1], hr = q[2 * i], hi = q[2 * i + 1];
+    a[2 * i] = xr * hr - xi * hi;
+    a[2 * i + 1] = xr * hi + xi * hr;
+  }
+}
+
+// The pixels of each present bin inside a rectangle (canvas offsets), bins as in `present`.
+std::vector<std::vector<std::uint32_t>> bucket(const Canvas& cv, const Rect& r, const std::vector<std::pair<int, int>>& present) {
+  std::vector<int> slot(256 + 1, -1);
+  int maxb = 0;
+  for (const auto& [b, n] : present) maxb = std::max(maxb, b);
+  slot.assign(std::size_t(maxb) + 1, -1);
+  std::vector<std::vector<std::uint32_t>> px(present.size());
+  for (std::size_t k = 0; k < present.size(); ++k) {
+    slot[std::size_t(present[k].first)] = int(k);
+    px[k].reserve(std::size_t(present[k].second));
+  }
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x) {
+      const std::size_t q = std::size_t(y) * cv.w + x;
+      const int b = cv.bin[q];
+      if (b <= maxb && slot[std::size_t(b)] >= 0) px[std::size_t(slot[std::size_t(b)])].push_back(std::uint32_t(q));
+    }
+  return px;
+}
+
+// One overlap-add tile of the linear model: its pixels' light through each bin's kernel, summed in
+// the frequency domain (one inverse per channel), small bins scattered; the block it writes is
+// its input rectangle plus `pad` (canvas coordinates, clipped to the frame).
+struct Block {
+  Rect region;                           // canvas coordinates
+  std::vector<std::vector<float>> value;  // per channel, region-sized
+};
+Block linear_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs, const ImagingOptions& opt, FftWorkspace& ws,
+                  TileStats& st) {
+  const Rect in = plan.input(i, cv);
+  Block blk;
+  blk.region = plan.output(i, cv);
+  const auto& present = plan.bins[std::size_t(i)];
+  const auto px = bucket(cv, in, present);
   const std::size_t ns = ws.spectrum_size();
-  const int rw = region.w(), rh = region.h();
+  const int rw = blk.region.w(), rh = blk.region.h(), nx = ws.nx(), ny = ws.ny();
+  blk.value.assign(std::size_t(cv.channels), std::vector<float>(std::size_t(std::max(0, rw)) * std::max(0, rh), 0.0f));
+  if (blk.region.empty()) return blk;
   std::vector<double> spatial;
   for (int c = 0; c < cv.channels; ++c) {
     std::complex<float>* acc = ws.spectrum(1);
-    std::fill(acc, acc + ns, std::complex<float>(0, 0));
     bool any_fft = false;
     spatial.assign(std::size_t(rw) * rh, 0.0);
     const float* plane = cv.plane(c);
-    for (const auto& [b, n] : present) {
-      if (n <= opt.scatter_max_pixels && present.size() > 1) {
-        // Scatter: out(p) += I(q) h(p - q) for each pixel q of the bin, p in the region.
-        const Kernel& k = psfs.kernels(b)[std::size_t(c)];
-        const int r = k.size / 2;
-        for (int y = win.y0; y < win.y1; ++y)
-          for (int x = win.x0; x < win.x1; ++x) {
-            const std::size_t q = std::size_t(y) * cv.w + x;
-            if (cv.bin[q] != b) continue;
-            const double v = plane[q];
-            if (c == 0) ++st.scattered;
-            // Output pixel (px, py) in frame coordinates is canvas (px + pad, py + pad).
-            for (int dy = -r; dy <= r; ++dy) {
-              const int py = y + dy - pad;
-              if (py < region.y0 || py >= region.y1) continue;
-              double* srow = spatial.data() + std::size_t(py - region.y0) * rw;
-              const double* krow = k.v.data() + std::size_t(dy + r) * k.size + r;
-              for (int dx = -r; dx <= r; ++dx) {
-                const int px = x + dx - pad;
-                if (px < region.x0 || px >= region.x1) continue;
-                srow[px - region.x0] += v * krow[dx];
-              }
+    for (std::size_t k = 0; k < present.size(); ++k) {
+      const int b = present[k].first;
+      if (int(px[k].size()) <= opt.scatter_max_pixels) {
+        // out(P) += I(Q) h(P - Q) for the bin's pixels Q, P in the block.
+        const Kernel& kr = psfs.kernels(b)[std::size_t(c)];
+        const int r = kr.size / 2;
+        for (const std::uint32_t q : px[k]) {
+          const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+          const double v = plane[q];
+          if (c == 0) ++st.scattered;
+          for (int dy = -r; dy <= r; ++dy) {
+            const int py = qy + dy;
+            if (py < blk.region.y0 || py >= blk.region.y1) continue;
+            double* srow = spatial.data() + std::size_t(py - blk.region.y0) * rw;
+            const double* krow = kr.v.data() + std::size_t(dy + r) * kr.size + r;
+            for (int dx = -r; dx <= r; ++dx) {
+              const int pxx = qx + dx;
+              if (pxx < blk.region.x0 || pxx >= blk.region.x1) continue;
+              srow[pxx - blk.region.x0] += v * krow[dx];
             }
           }
+        }
         continue;
       }
+      // The tile's pixels of this bin at transform index (x - in.x0, y - in.y0).
       float* re = ws.real();
       std::fill(re, re + ws.real_size(), 0.0f);
-      for (int y = win.y0; y < win.y1; ++y) {
-        const std::size_t o = std::size_t(y) * cv.w;
-        float* dst = re + std::size_t(y - win.y0) * ws.nx();
-        for (int x = win.x0; x < win.x1; ++x)
-          if (cv.bin[o + x] == b) dst[x - win.x0] = plane[o + x];
+      for (const std::uint32_t q : px[k]) {
+        const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+        re[std::size_t(qy - in.y0) * nx + (qx - in.x0)] = plane[q];
       }
       ws.forward(0);
       if (c == 0) ++st.transforms;
-      const auto spec = psfs.spectrum(b, c, ws.nx(), ws.ny());
-      const std::complex<float>* x = ws.spectrum(0);
-      const std::complex<float>* h = spec->data();
-      for (std::size_t i = 0; i < ns; ++i) acc[i] += x[i] * h[i];
+      const auto spec = psfs.spectrum(b, c, nx, ny);
+      if (!any_fft) multiply(acc, ws.spectrum(0), spec->data(), ns);
+      else multiply_add(acc, ws.spectrum(0), spec->data(), ns);
       any_fft = true;
     }
-    float* o = out.plane(c);
     if (any_fft) ws.inverse(1);
-    for (int y = 0; y < rh; ++y) {
-      // The region lies `pad` inside the window: transform index (x + pad, y + pad).
-      const float* row = ws.real() + std::size_t(y + pad) * ws.nx() + pad;
-      const double* srow = spatial.data() + std::size_t(y) * rw;
-      float* orow = o + std::size_t(region.y0 + y) * W + region.x0;
-      for (int x = 0; x < rw; ++x) orow[x] = float((any_fft ? double(row[x]) : 0.0) + srow[x]);
-    }
-  }
-}
-
-// One tile of the occlusion model: bins back to front, each blurred colour and alpha normalised by
-// the blurred cumulative alpha E_b = h_b * (M_1 + ... + M_b) (its spectrum a running sum), then
-// composited front over back.
-void occlusion_tile(const Canvas& cv, const TilePlan& plan, int tx, int ty, int W, int H, PsfCache& psfs,
-                    const std::vector<std::pair<int, int>>& present, const ImagingOptions& opt, FftWorkspace& ws, Image& out,
-                    TileStats& st) {
-  const int pad = cv.pad, T = plan.tile;
-  const Rect region{tx * T, ty * T, std::min(W, tx * T + T), std::min(H, ty * T + T)};
-  const Rect win{region.x0, region.y0, region.x1 + 2 * pad, region.y1 + 2 * pad};
-  const std::size_t ns = ws.spectrum_size();
-  const int rw = region.w(), rh = region.h(), nc = cv.channels;
-  enum { kScratch = 0, kMask = 1, kCum = 2, kColour = 3, kProduct = 4 };
-  std::complex<float>* cum = ws.spectrum(kCum);
-  std::fill(cum, cum + ns, std::complex<float>(0, 0));
-  std::vector<std::vector<float>> comp(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
-  std::vector<float> value(comp[0].size()), ba(comp[0].size());
-  auto load_masked = [&](int b, const float* plane) {
-    float* re = ws.real();
-    std::fill(re, re + ws.real_size(), 0.0f);
-    for (int y = win.y0; y < win.y1; ++y) {
-      const std::size_t o = std::size_t(y) * cv.w;
-      float* dst = re + std::size_t(y - win.y0) * ws.nx();
-      for (int x = win.x0; x < win.x1; ++x)
-        if (cv.bin[o + x] == b) dst[x - win.x0] = plane ? plane[o + x] : 1.0f;
-    }
-  };
-  auto inverse_product = [&](const std::complex<float>* a, const std::complex<float>* h, std::vector<float>& dst) {
-    std::complex<float>* p = ws.spectrum(kProduct);
-    for (std::size_t i = 0; i < ns; ++i) p[i] = a[i] * h[i];
-    ws.inverse(kProduct);
-    for (int y = 0; y < rh; ++y)
-      std::copy_n(ws.real() + std::size_t(y + pad) * ws.nx() + pad, rw, dst.data() + std::size_t(y) * rw);
-  };
-  for (const auto& [b, n] : present) {
-    (void)n;
-    load_masked(b, nullptr);
-    ws.forward(kMask);
-    ++st.transforms;
-    const std::complex<float>* mask = ws.spectrum(kMask);
-    for (std::size_t i = 0; i < ns; ++i) cum[i] += mask[i];
-    for (int c = 0; c < nc; ++c) {
-      const auto spec = psfs.spectrum(b, c, ws.nx(), ws.ny());
-      load_masked(b, cv.plane(c));
-      ws.forward(kColour);
-      inverse_product(ws.spectrum(kColour), spec->data(), value);
-      inverse_product(mask, spec->data(), ba);
-      std::vector<float>& e = comp[std::size_t(c)];  // composite so far; E goes in a scratch below
-      std::vector<float> bc(value.size());
-      inverse_product(cum, spec->data(), bc);
-      for (std::size_t i = 0; i < value.size(); ++i) {
-        const float ei = bc[i];
-        if (ei > float(opt.min_blurred_alpha)) {
-          const float a = std::clamp(ba[i] / ei, 0.0f, 1.0f);
-          e[i] = value[i] / ei + (1.0f - a) * e[i];
-        }
+    float* o = blk.value[std::size_t(c)].data();
+    for (int y = blk.region.y0; y < blk.region.y1; ++y) {
+      // Output position P is transform index P - in (negative indices wrap to the end: N >= T + 2 pad).
+      const int iy = ((y - in.y0) % ny + ny) % ny;
+      const float* row = ws.real() + std::size_t(iy) * nx;
+      const double* srow = spatial.data() + std::size_t(y - blk.region.y0) * rw;
+      float* orow = o + std::size_t(y - blk.region.y0) * rw;
+      for (int x = blk.region.x0; x < blk.region.x1; ++x) {
+        const int ix = ((x - in.x0) % nx + nx) % nx;
+        orow[x - blk.region.x0] = float((any_fft ? double(row[ix]) : 0.0) + srow[x - blk.region.x0]);
       }
     }
   }
-  for (int c = 0; c < nc; ++c) {
-    float* o = out.plane(c);
-    for (int y = 0; y < rh; ++y) std::copy_n(comp[std::size_t(c)].data() + std::size_t(y) * rw, rw, o + std::size_t(region.y0 + y) * W + region.x0);
-  }
+  return blk;
 }
 
-void run_tiles(const Canvas& cv, const TilePlan& plan, int W, int H, PsfCache& psfs, const ImagingOptions& opt, Image& out,
+// One overlap-save tile of the occlusion model: bins back to front, each blurred colour and alpha
+// normalised by the blurred cumulative alpha E_b = h_b * (M_1 + ... + M_b) (its spectrum a running
+// sum), then composited front over back.
+Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs, const ImagingOptions& opt, FftWorkspace& ws,
+                     TileStats& st) {
+  Block blk;
+  blk.region = plan.output(i, cv);
+  const Rect win = plan.input(i, cv);
+  const auto& present = plan.bins[std::size_t(i)];
+  const auto px = bucket(cv, win, present);
+  const std::size_t ns = ws.spectrum_size();
+  const int rw = blk.region.w(), rh = blk.region.h(), nc = cv.channels, nx = ws.nx(), ny = ws.ny();
+  enum { kScratch = 0, kMask = 1, kCum = 2, kColour = 3, kProduct = 4 };
+  std::complex<float>* cum = ws.spectrum(kCum);
+  std::fill(cum, cum + ns, std::complex<float>(0, 0));
+  blk.value.assign(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
+  std::vector<float> value(std::size_t(rw) * rh), ba(value.size()), bc(value.size());
+  auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane) {
+    float* re = ws.real();
+    std::fill(re, re + ws.real_size(), 0.0f);
+    for (const std::uint32_t q : pixels) {
+      const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+      re[std::size_t(qy - win.y0) * nx + (qx - win.x0)] = plane ? plane[q] : 1.0f;
+    }
+  };
+  // The region lies `pad` inside the window: transform index (x - win.x0, y - win.y0), no wrap.
+  auto inverse_product = [&](const std::complex<float>* a, const std::complex<float>* h, std::vector<float>& dst) {
+    multiply(ws.spectrum(kProduct), a, h, ns);
+    ws.inverse(kProduct);
+    for (int y = 0; y < rh; ++y)
+      std::copy_n(ws.real() + std::size_t(y + blk.region.y0 - win.y0) * nx + (blk.region.x0 - win.x0), rw, dst.data() + std::size_t(y) * rw);
+  };
+  for (std::size_t k = 0; k < present.size(); ++k) {
+    const int b = present[k].first;
+    load(px[k], nullptr);
+    ws.forward(kMask);
+    ++st.transforms;
+    const std::complex<float>* mask = ws.spectrum(kMask);
+    for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+    for (int c = 0; c < nc; ++c) {
+      const auto spec = psfs.spectrum(b, c, nx, ny);
+      load(px[k], cv.plane(c));
+      ws.forward(kColour);
+      inverse_product(ws.spectrum(kColour), spec->data(), value);
+      inverse_product(mask, spec->data(), ba);
+      inverse_product(cum, spec->data(), bc);
+      std::vector<float>& o = blk.value[std::size_t(c)];
+      for (std::size_t j = 0; j < value.size(); ++j) {
+        const float e = bc[j];
+        if (e > float(opt.min_blurred_alpha)) o[j] = value[j] / e + (1.0f - std::clamp(ba[j] / e, 0.0f, 1.0f)) * o[j];
+      }
+    }
+  }
+  return blk;
+}
+
+void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, const ImagingOptions& opt, Image& out,
                TileStats& total) {
   const int n = plan.tiles_x * plan.tiles_y;
   // The kernels' spectra first (in parallel), so the tiles only read the cache.
@@ -589,33 +648,50 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, int H, PsfCache& p
     }
   }
   if (err) std::rethrow_exception(err);
-  std::vector<TileStats> st(std::size_t(std::max(1, thread_count())));
+  // Tiles in batches computed in parallel, then added in tile order (overlap-add blocks overlap):
+  // the same bytes whatever the thread count.
+  const int batch = std::max(2, 2 * thread_count());
+  for (int b0 = 0; b0 < n; b0 += batch) {
+    const int m = std::min(batch, n - b0);
+    std::vector<Block> blocks(static_cast<std::size_t>(m));
 #pragma omp parallel
-  {
-    std::unique_ptr<FftWorkspace> ws;
-    TileStats mine;
+    {
+      std::unique_ptr<FftWorkspace> ws;
+      TileStats mine;
 #pragma omp for schedule(dynamic, 1)
-    for (int i = 0; i < n; ++i) {
-      try {
-        if (!ws) ws = std::make_unique<FftWorkspace>(plan.nx, plan.ny);
-        const auto& present = plan.bins[std::size_t(i)];
-        const int tx = i % plan.tiles_x, ty = i / plan.tiles_x;
-        if (opt.model == BlurModel::Occlusion && present.size() > 1)
-          occlusion_tile(cv, plan, tx, ty, W, H, psfs, present, opt, *ws, out, mine);
-        else
-          linear_tile(cv, plan, tx, ty, W, H, psfs, present, opt, *ws, out, mine);
-      } catch (...) {
+      for (int j = 0; j < m; ++j) {
+        try {
+          if (!ws) ws = std::make_unique<FftWorkspace>(plan.nx, plan.ny);
+          blocks[std::size_t(j)] = plan.overlap_add ? linear_tile(cv, plan, b0 + j, psfs, opt, *ws, mine)
+                                                    : occlusion_tile(cv, plan, b0 + j, psfs, opt, *ws, mine);
+        } catch (...) {
 #pragma omp critical
-        err = std::current_exception();
+          err = std::current_exception();
+        }
+      }
+#pragma omp critical
+      {
+        total.transforms += mine.transforms;
+        total.scattered += mine.scattered;
       }
     }
-#pragma omp critical
-    {
-      total.transforms += mine.transforms;
-      total.scattered += mine.scattered;
+    if (err) std::rethrow_exception(err);
+    for (const Block& blk : blocks) {
+      const Rect& R = blk.region;
+      for (int c = 0; c < cv.channels; ++c) {
+        float* o = out.plane(c);
+        const float* v = blk.value[std::size_t(c)].data();
+        for (int y = R.y0; y < R.y1; ++y) {
+          float* orow = o + std::size_t(y - cv.pad) * W + (R.x0 - cv.pad);
+          const float* vrow = v + std::size_t(y - R.y0) * R.w();
+          if (plan.overlap_add)
+            for (int x = 0; x < R.w(); ++x) orow[x] += vrow[x];
+          else
+            std::copy_n(vrow, R.w(), orow);
+        }
+      }
     }
   }
-  if (err) std::rethrow_exception(err);
 }
 }  // namespace
 
@@ -669,7 +745,7 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     if (opt.tile_px > 0) sides = {opt.tile_px};
     else sides = {64, 96, 128, 192, 256, 384, 512, std::max(rgb.width, rgb.height)};
     for (int T : sides) {
-      TilePlan p = plan_tiles(cv, rgb.width, rgb.height, T, pad, nb, eff);
+      TilePlan p = plan_tiles(cv, T, nb, eff);
       if (best.cost < 0 || p.cost < best.cost) best = std::move(p);
     }
   }
@@ -677,7 +753,7 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
   if (use_tiles) {
     Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
     TileStats ts;
-    run_tiles(cv, best, rgb.width, rgb.height, psfs, eff, out, ts);
+    run_tiles(cv, best, rgb.width, psfs, eff, out, ts);
     if (stats) {
       *stats = ImagingStats{};
       stats->occupied_bins = int(bins.size());
