@@ -7,6 +7,8 @@
 //   psf   thesis-kowa PSFs of the three channels at 12 Psi values
 //   ssim  SSIM of two 256x256 RGB images
 //   lista LISTA forward pass, T = 4, code size 128, 4000 patches (random weights: every product is dense)
+//   imaging the coded image, tiled algorithm, linear and occlusion models, 192x96 with a per-pixel
+//           scattered map of 8 bins (kernels capped at 33 px)
 //   --slow runs the workload twice (a deliberately slowed method, for the regress tests)
 #include <cstring>
 #include <iostream>
@@ -16,13 +18,15 @@
 #include "phasebench/methods/lista/network.h"
 #include "phasebench/methods/sparse/omp.h"
 #include "phasebench/metrics/image_metrics.h"
+#include "phasebench/simulate/imaging.h"
 #include "phasebench/simulate/optics.h"
+#include "phasebench/simulate/psi_map.h"
 
 using namespace phasebench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: instr_kernels omp|psf|ssim|lista [--slow]\n";
+    std::cerr << "usage: instr_kernels omp|psf|ssim|lista|imaging [--slow]\n";
     return 2;
   }
   set_thread_count(1);
@@ -63,6 +67,24 @@ int main(int argc, char** argv) {
       for (int l = 0; l < 4; ++l) net.theta.push_back(Eigen::VectorXf::Constant(128, 0.01f));
       net.decoder = random(192, 128, 0.1);
       check += double(lista::lista_forward(net, random(64, 4000, 0.1)).sum());
+    } else if (w == "imaging") {
+      simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+      cam.psf.max_kernel_px = 33;
+      const simulate::Optics optics(cam);
+      simulate::PsfCache psfs(optics);
+      Image rgb(192, 96, 3), psi(192, 96, 1);
+      std::uniform_real_distribution<float> u(0, 1);
+      std::uniform_int_distribution<int> pick(0, 7);
+      for (auto& v : rgb.data) v = u(g);
+      for (auto& v : psi.data) v = float(-4 + 2 * pick(g));
+      const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
+      for (auto model : {simulate::BlurModel::Linear, simulate::BlurModel::Occlusion}) {
+        simulate::ImagingOptions o;
+        o.model = model;
+        o.algorithm = simulate::ImagingAlgorithm::Tiles;
+        o.tile_px = 64;
+        check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
+      }
     } else {
       std::cerr << "instr_kernels: unknown workload " << w << "\n";
       return 2;
