@@ -3,6 +3,7 @@
 #include "run_command.h"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -74,9 +75,12 @@ TEST(Cli, MetricsOnIdenticalAndDifferentImages) {
   auto r = run("metrics --ref " + (d / "a.exr").string() + " --test " + (d / "a.exr").string() + " --json");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("\"psnr_db\": null"), std::string::npos) << r.out;
-  r = run("metrics --ref " + (d / "a.exr").string() + " --test " + (d / "b.exr").string());
+  r = run("metrics --ref " + (d / "a.exr").string() + " --test " + (d / "b.exr").string() + " --json");
   EXPECT_EQ(r.code, 0);
-  EXPECT_NE(r.out.find("psnr_db: "), std::string::npos);
+  // One value off by 0.5 among 20 x 20 x 3: MSE = 0.25 / 1200, PSNR = 10 log10(1200 / 0.25) = 36.812 dB.
+  const auto at = r.out.find("\"psnr_db\": ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_NEAR(std::stod(r.out.substr(at + 11)), 10 * std::log10(1200 / 0.25), 1e-3) << r.out;
 }
 
 TEST(Cli, JsonConfigFileSuppliesOptions) {

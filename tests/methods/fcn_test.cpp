@@ -308,12 +308,38 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   const FcnReport rc = train_fcn_continuous(net, train, co, fo, 5, {}, false);
   EXPECT_LT(0.5 * (rc.train_loss[4] + rc.train_loss[5]), rc.train_loss.front());
   EXPECT_LT(rc.train_loss.front(), fit * 1.5);  // the L1 fine-tuning starts near the least-squares fit
-  // The evaluation runs end to end on the test frame and its numbers are consistent.
-  DepthModel m{net, simulate::load_camera("thesis-kowa"), true, {}};
+  // The evaluation's numbers against the same quantities computed here from the model's outputs on
+  // the test frame (classes by the nearest class Psi, depth by Eq. 68 written out).
+  const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+  DepthModel m{net, cam, true, {}};
   const FcnEvaluation e = evaluate_fcn(m, d, "test");
   EXPECT_EQ(e.pixels, std::size_t(192 * 96));
-  EXPECT_GE(e.confusion.within(1), e.confusion.top1());
-  EXPECT_GE(e.mad_continuous, 0);
+  fs::path item;
+  for (const auto& it : fs::directory_iterator(d / "items"))
+    if (load_json_file((it.path() / "meta.json").string()).value("source", std::string()).find("scene1") != std::string::npos) item = it.path();
+  ASSERT_FALSE(item.empty());
+  const Image raw = read_image(item / "raw.png"), truth = read_image(item / "psi.exr"), depth = read_image(item / "depth.exr");
+  const DepthEstimate disc = estimate_depth(m, raw, Output::Discrete), cont = estimate_depth(m, raw, Output::Continuous);
+  const std::vector<double> cp = three_classes().class_psi;
+  auto cls = [&](double p) {
+    int best = 0;
+    for (int k = 1; k < int(cp.size()); ++k)
+      if (std::fabs(p - cp[std::size_t(k)]) < std::fabs(p - cp[std::size_t(best)])) best = k;
+    return best;
+  };
+  const double R = cam.aperture_radius_m(), lam = cam.psi_reference_wavelength_nm * 1e-9;
+  double mad_d = 0, mad_c = 0, top1 = 0, rel = 0;
+  const double n = double(truth.data.size());
+  for (std::size_t i = 0; i < truth.data.size(); ++i) {
+    const double t = truth.data[i], pd = disc.psi.data[i], pc = cont.psi.data[i];
+    mad_d += std::fabs(pd - t), mad_c += std::fabs(pc - t), top1 += cls(pd) == cls(t);
+    const double z = 1 / (pd * lam / (M_PI * R * R) + 1 / cam.focus_distance_m);
+    rel += std::fabs(z - depth.data[i]) / depth.data[i];
+  }
+  EXPECT_NEAR(e.mad_discrete, mad_d / n, 1e-5);
+  EXPECT_NEAR(e.mad_continuous, mad_c / n, 1e-5);
+  EXPECT_NEAR(e.confusion.top1(), top1 / n, 1e-12);
+  EXPECT_NEAR(e.mape_discrete, 100 * rel / n, 1e-3);
   EXPECT_EQ(e.confusion.total(), e.pixels);
 }
 

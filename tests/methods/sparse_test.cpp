@@ -12,6 +12,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/npy.h"
+#include "phasebench/core/rng.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/methods/sparse/edof.h"
@@ -147,9 +148,16 @@ TEST(Dictionary, ShippedModelLoadsAndIsCheckedAgainstItsHash) {
 
 // --- multi-focus dictionary ---
 TEST(MultiFocus, ZeroContextBlurEqualsAFullConvolutionOfTheZeroPaddedAtom) {
-  const simulate::Optics optics(kowa());
-  std::vector<simulate::Kernel> k;
-  for (int c = 0; c < 3; ++c) k.push_back(optics.channel_psf(c, 6.0));
+  // Kernels with no symmetry (random taps, unit sum), so a flipped or transposed blur fails.
+  std::vector<simulate::Kernel> k(3);
+  Rng rng(17);
+  for (int c = 0; c < 3; ++c) {
+    k[c].size = 7 + 2 * c;
+    k[c].v.resize(std::size_t(k[c].size) * k[c].size);
+    double sum = 0;
+    for (auto& v : k[c].v) sum += v = rng.uniform();
+    for (auto& v : k[c].v) v /= sum;
+  }
   const Eigen::MatrixXd atoms = Eigen::MatrixXd::Random(192, 4);
   const Eigen::MatrixXd b = blur_atoms(atoms, k, 8);
   for (int c = 0; c < 3; ++c) {

@@ -169,21 +169,85 @@ TEST(Dataset, PatchesHaveTheirShapesLabelsAndMatchTheFullFrameImage) {
   for (std::size_t i = 0; i < labels.count(); ++i) ++per_class[labels.as<std::uint8_t>()[i]];
   EXPECT_EQ(per_class, (std::vector<int>{6, 6, 6}));
   for (std::size_t i = 0; i < ci.count(); ++i) EXPECT_LT(ci.as<std::int32_t>()[i], 6);
-  // Without noise and at Psi = -4 (class 0), a raw patch's mean over the patch stays close to its
-  // clean patch's mean mosaic (blur preserves brightness; quantisation adds at most 1/510).
+  // Without noise and at Psi = -4 (class 0), a raw patch's mean is its clean patch's mean mosaic
+  // (blur preserves brightness; quantisation adds at most 1/510).
   const auto* r8 = raw.as<std::uint8_t>();
   const auto* cl = clean.as<float>();
-  for (std::size_t i = 0; i < labels.count(); ++i) {
-    if (labels.as<std::uint8_t>()[i] != 0) continue;
-    const int c = ci.as<std::int32_t>()[i];
-    double sr = 0, sc = 0;
+  auto raw_mean = [&](std::size_t i) {
+    double s = 0;
+    for (int k = 0; k < 256; ++k) s += r8[i * 256 + std::size_t(k)] / 255.0;
+    return s / 256;
+  };
+  auto clean_mean = [&](int c) {
+    double s = 0;
     for (int y = 0; y < 16; ++y)
-      for (int x = 0; x < 16; ++x) {
-        sr += r8[i * 256 + std::size_t(y) * 16 + x] / 255.0;
-        sc += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
-      }
-    EXPECT_NEAR(sr / 256, sc / 256, 0.05);
+      for (int x = 0; x < 16; ++x) s += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
+    return s / 256;
+  };
+  for (std::size_t i = 0; i < labels.count(); ++i)
+    if (labels.as<std::uint8_t>()[i] == 0) EXPECT_NEAR(raw_mean(i), clean_mean(ci.as<std::int32_t>()[i]), 0.05);
+}
+
+// The pairing of raw and clean patches, on sources whose brightness ramps across the frame so that
+// patches at different places have clearly different means: each raw patch matches its own clean
+// patch's mean mosaic to 0.006 and every other clean patch's is at least 0.02 away (on white-noise
+// sources every patch mean is ~0.5 and a wrong pairing passed the test above).
+TEST(Dataset, PatchesArePairedWithTheirOwnCleanPatch) {
+  const fs::path d = fresh_dir("ramps");
+  for (int k = 0; k < 2; ++k) {
+    Image img(96, 64, 3);
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < 64; ++y)
+        for (int x = 0; x < 96; ++x) img.at(x, y, c) = float(0.05 + 0.8 * (x + 96.0 * y / 64 + 40 * k) / 230.0 + 0.02 * c);
+    write_image(d / ("ramp" + std::to_string(k) + ".exr"), img);
   }
+  const json j = {{"kind", "patches"}, {"camera", small_camera()}, {"sources", {d.string()}}, {"psi", {-4, 6}}, {"patch_px", 16},
+                  {"patches_per_image", 6}, {"rotations", 2}, {"train_fraction", 1.0}, {"noise", false}, {"min_patch_std", 0.0},
+                  {"seed", 4}};
+  const fs::path out = fresh_dir("ramps-out");
+  build_dataset(parse_dataset_spec(j), out);
+  const NpyArray raw = read_npy(out / "patches" / "train_raw.npy"), labels = read_npy(out / "patches" / "train_labels.npy");
+  const NpyArray clean = read_npy(out / "patches" / "train_clean.npy"), ci = read_npy(out / "patches" / "train_clean_index.npy");
+  const auto* r8 = raw.as<std::uint8_t>();
+  const auto* cl = clean.as<float>();
+  auto raw_mean = [&](std::size_t i) {
+    double s = 0;
+    for (int k = 0; k < 256; ++k) s += r8[i * 256 + std::size_t(k)] / 255.0;
+    return s / 256;
+  };
+  auto clean_mean = [&](int c) {
+    double s = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) s += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
+    return s / 256;
+  };
+  // The ramp's direction inside a patch tells its quarter turn: right half minus left half, bottom
+  // minus top.
+  auto raw_slope = [&](std::size_t i, bool vertical) {
+    double s = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) s += ((vertical ? y : x) >= 8 ? 1 : -1) * r8[i * 256 + std::size_t(y) * 16 + x] / 255.0;
+    return s / 128;
+  };
+  auto clean_slope = [&](int c, bool vertical) {
+    double s = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) s += ((vertical ? y : x) >= 8 ? 1 : -1) * cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
+    return s / 128;
+  };
+  const int n_clean = int(clean.shape[0]);
+  int checked = 0;
+  for (std::size_t i = 0; i < labels.count(); ++i) {
+    const int own = ci.as<std::int32_t>()[i];
+    const double m = raw_mean(i);
+    EXPECT_NEAR(m, clean_mean(own), 0.006) << "patch " << i << " class " << int(labels.as<std::uint8_t>()[i]);
+    EXPECT_NEAR(raw_slope(i, false), clean_slope(own, false), 0.008) << "patch " << i;
+    EXPECT_NEAR(raw_slope(i, true), clean_slope(own, true), 0.008) << "patch " << i;
+    for (int c = 0; c < n_clean; ++c)
+      if (c != own && std::fabs(clean_mean(c) - clean_mean(own)) > 0.03) EXPECT_GT(std::fabs(m - clean_mean(c)), 0.02) << "patch " << i;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 6 * 2 * 2);
 }
 
 TEST(Dataset, ImagesFromRenderFoldersWithRotationsAndSky) {

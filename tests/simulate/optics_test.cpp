@@ -255,6 +255,16 @@ TEST(Optics, EnergyIsConservedForAllPsi) {
 
 TEST(Optics, NormalisedKernelsSumToOneAndAreOddAndCentred) {
   Optics o(load_camera("thesis-kowa"));
+  // The unit-sum kernel is the raw pixel energies divided by their sum, and the captured energy it
+  // reports is that sum (computed here from the unnormalised kernel, not from the normalised one).
+  for (double psi : {-2.5, 6.0})
+    for (int c = 0; c < 3; ++c) {
+      const Kernel k = o.channel_psf(c, psi), raw = o.channel_psf_raw(c, psi, k.size);
+      EXPECT_NEAR(k.captured_energy, raw.sum(), 1e-12);
+      EXPECT_GT(k.captured_energy, 0.9);
+      EXPECT_LT(k.captured_energy, 1.0);
+      for (std::size_t i = 0; i < k.v.size(); ++i) EXPECT_NEAR(k.v[i], raw.v[i] / raw.sum(), 1e-12);
+    }
   for (double psi : {-4.0, 0.0, 10.0}) {
     Image img = o.psf_image(psi);
     EXPECT_EQ(img.width % 2, 1);

@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Checks the README's figures against the committed reports they come from: each CHECK is a
+sentence fragment of the README (a regular expression whose groups are the numbers as printed), the
+report file and the values there, and a tolerance of the printed precision. Exit 1 naming every
+figure that disagrees or that the README no longer states (so a changed report forces the README to
+follow, and a README number without its report is not possible for the figures listed here).
+  scripts/check-readme-numbers.py"""
+import json, os, re, sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def load(rel):
+    return json.load(open(os.path.join(ROOT, rel)))
+
+
+def lb_entry(lb, dataset, method):
+    for e in lb["entries"]:
+        if e["dataset"] == dataset and e["method"] == method:
+            return e
+    raise KeyError(f"{dataset}/{method}")
+
+
+def lbm(dataset, method, metric):
+    return lambda: lb_entry(load("reports/leaderboard/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
+
+
+def lbt(dataset, method):
+    return lambda: lb_entry(load("reports/leaderboard/leaderboard.json"), dataset, method)["seconds_per_megapixel"]["mean"]
+
+
+def t2(report, method, metric, key="mean"):
+    def f():
+        v = load(f"reports/{report}/notes.json")["table2"][method][metric]
+        return v[key] if isinstance(v, dict) else v
+    return f
+
+
+def strip(report, method, psi):
+    def f():
+        bins = load(f"reports/{report}/notes.json")["fig36_strips"][method]["per_strip_interior"]
+        return next(b for b in bins if b["psi"] == psi)[
+            "psnr_db" if "psnr_db" in bins[0] else "mad_psi"]
+    return f
+
+
+def startup(name):
+    return lambda: load("reports/startup/times.json")["seconds"][name]["median"]
+
+
+def fcn(model, key):
+    return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
+
+
+# (README fragment with one group per number, [value functions], tolerance per number)
+CHECKS = [
+    (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
+     [t2("sparse", "raw-demosaiced", "psnr_db"), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[0],
+      lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim")],
+     [0.005, 0.005, 0.005, 0.0005]),
+    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\} \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("sparse", "omp-blind", "psnr_db"), t2("sparse", "omp-blind", "ssim"), t2("sparse", "omp-blind", "seconds_per_image")],
+     [0.005, 0.0005, 0.005]),
+    (r"\| OMP told Ψ = 8 \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \|",
+     [t2("sparse", "omp-told-psi", "psnr_db"), t2("sparse", "omp-told-psi", "ssim")], [0.005, 0.0005]),
+    (r"\| LISTA T = 4, trained at Ψ = 8 \(K = 128\) \| \*\*([\d.]+)\*\* \[[\d., ]+\] \| \*\*([\d.]+)\*\* \| \*\*([\d.]+)\*\* \|",
+     [t2("lista", "lista-t4-psi8", "psnr_db"), t2("lista", "lista-t4-psi8", "ssim"), t2("lista", "lista-t4-psi8", "seconds_per_image")],
+     [0.005, 0.0005, 0.0005]),
+    (r"\| LISTA T = 8, trained at Ψ = 8 \(K = 128\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("lista", "lista-t8-psi8", "psnr_db"), t2("lista", "lista-t8-psi8", "ssim"), t2("lista", "lista-t8-psi8", "seconds_per_image")],
+     [0.005, 0.0005, 0.0005]),
+    (r"\| LISTA T = 4 / T = 8, blind \(Ψ 0…8, K = 192\) \| ([\d.]+) / ([\d.]+) \|",
+     [t2("lista", "lista-t4-blind", "psnr_db"), t2("lista", "lista-t8-blind", "psnr_db")], [0.005, 0.005]),
+    (r"blind OMP 21\.04 dB against raw 19\.30 dB, better on every strip\n\(interiors, 16 px from the strip borders: ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) dB",
+     [strip("sparse", "omp-blind", p) for p in (0, 2, 4, 6, 8)], [0.005] * 5),
+    (r"MAD ([\d.]+) Ψ overall \(([\d.]+) and ([\d.]+) on the Ψ = 2, 4 strips, ([\d.]+) on the smooth Ψ = 8 face\)",
+     [lambda: load("reports/sparse/notes.json")["fig36_strips"]["sparse-depth"]["whole"]["mean"],
+      strip("sparse", "sparse-depth", 2), strip("sparse", "sparse-depth", 4), strip("sparse", "sparse-depth", 8)], [0.005] * 4),
+    (r"LISTA T = 8 blind ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+)\n\(whole frame",
+     [strip("lista", "lista-t8-blind", p) for p in (0, 2, 4, 6, 8)], [0.005] * 5),
+    # The reference leaderboard's summary.
+    (r"T = 8 trained at Ψ = 8: ([\d.]+) dB / ([\d.]+) SSIM at ([\d.]+) s/MP; the blind T = 4: ([\d.]+) dB at ([\d.]+) s/MP",
+     [lbm("kodak-uniform-psi8", "lista-t8-psi8", "psnr_db"), lbm("kodak-uniform-psi8", "lista-t8-psi8", "ssim"),
+      lbt("kodak-uniform-psi8", "lista-t8-psi8"), lbm("kodak-uniform-psi8", "lista-t4", "psnr_db"), lbt("kodak-uniform-psi8", "lista-t4")],
+     [0.05, 0.0005, 0.005, 0.05, 0.005]),
+    (r"blind OMP \(([\d.]+) dB / ([\d.]+), ([\d.]+) s/MP\), Wiener told the true Ψ \(([\d.]+) / ([\d.]+)\) and the demosaiced raw\n\(([\d.]+) / ([\d.]+)\)",
+     [lbm("kodak-uniform-psi8", "omp-blind", "psnr_db"), lbm("kodak-uniform-psi8", "omp-blind", "ssim"), lbt("kodak-uniform-psi8", "omp-blind"),
+      lbm("kodak-uniform-psi8", "wiener-psi", "psnr_db"), lbm("kodak-uniform-psi8", "wiener-psi", "ssim"),
+      lbm("kodak-uniform-psi8", "demosaic", "psnr_db"), lbm("kodak-uniform-psi8", "demosaic", "ssim")],
+     [0.05, 0.0005, 0.05, 0.05, 0.0005, 0.05, 0.0005]),
+    (r"Sparse depth reads Ψ to MAD ([\d.]+) on Kodak\nat Ψ = 8 and ([\d.]+) on the planes scenes, but only ([\d.]+) on the rendered scenes \(a constant guess: ([\d.]+)\)",
+     [lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
+      lbm("render-quick", "sparse-depth", "mad_psi"), lbm("render-quick", "constant-psi", "mad_psi")], [0.05] * 4),
+    (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
+     [lbm("render-quick", "fcn-fixed-mask", "mad_psi"), lbm("render-quick-fcn", "fcn-discrete", "mad_psi"), lbm("render-quick-fcn", "fcn", "mad_psi")],
+     [0.05] * 3),
+    # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).
+    (r"`phasebench --version` 0\.54–0\.75 s\n→ ([\d.]+) s \(`simulate --help` ([\d.]+) s\)",
+     [startup("version"), startup("simulate_help")], [0.015, 0.015]),
+    (r"`simulate` \(kodim05, Ψ = 8\)\n1\.11 s → ([\d.]+) s end to end; `restore --method omp` on a 768×512 raw 3\.0–4\.1 s → ([\d.]+) s",
+     [startup("simulate_kodim05_psi8"), startup("restore_omp_768x512")], [0.1, 0.1]),
+    (r"`restore --method lista-t4` 1\.4–1\.6 s → ([\d.]+) s", [startup("restore_lista_t4_768x512")], [0.06]),
+    (r"`depth --method\nfcn-discrete` ([\d.]+) s", [startup("depth_fcn_768x512")], [0.1]),
+    # FCN validation (models/fcn/*/validation/evaluation.json).
+    (r"\| MAD in Ψ: discrete / continuous \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
+     [fcn("default", "mad_psi_discrete"), fcn("default", "mad_psi_continuous"), fcn("fixed-mask", "mad_psi_discrete"),
+      fcn("fixed-mask", "mad_psi_continuous")], [0.005] * 4),
+]
+
+
+def main():
+    text = open(os.path.join(ROOT, "README.md")).read()
+    problems, checked = [], 0
+    for pattern, funcs, tols in CHECKS:
+        m = re.search(pattern, text)
+        if not m:
+            problems.append(f"README no longer says: /{pattern[:90]}/")
+            continue
+        for i, (f, tol) in enumerate(zip(funcs, tols)):
+            if f is None:
+                continue
+            printed = float(m.group(i + 1))
+            try:
+                v = f()
+            except (KeyError, FileNotFoundError, StopIteration) as e:
+                problems.append(f"{m.group(0)[:60]!r}: its report lacks {e}")
+                continue
+            checked += 1
+            if abs(printed - v) > tol:
+                problems.append(f"README prints {printed} in {m.group(0)[:70]!r}, the report says {v:.6g} (tolerance {tol})")
+    print(f"check-readme-numbers: {checked} figures checked against their reports, {len(problems)} problem(s)")
+    for p in problems:
+        print("  " + p)
+    sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()
