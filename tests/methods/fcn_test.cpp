@@ -259,8 +259,11 @@ TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
 
 // A tiny images set from a synthetic RGB-D scene in the render/ layout: a textured frame whose
 // depth steps through three Psi bands.
-fs::path small_images_set() {
-  static fs::path dir;
+constexpr double PINNED_FIXED_MAD_D = 2.8977, PINNED_FIXED_MAD_C = 2.8758, PINNED_FIXED_TOP1 = 0.5052;
+constexpr double PINNED_LEARNED_MAD_D = 2.9278, PINNED_LEARNED_MAD_C = 3.1129, PINNED_LEARNED_TOP1 = 0.4272;
+fs::path small_images_set(const std::string& camera = "thesis-kowa") {
+  static std::map<std::string, fs::path> made;
+  fs::path& dir = made[camera];
   if (!dir.empty()) return dir;
   const fs::path src = temp_dir("rgbd");
   const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
@@ -278,8 +281,8 @@ fs::path small_images_set() {
     write_image(src / ("scene" + std::to_string(s)) / "rgb.exr", rgb);
     write_image(src / ("scene" + std::to_string(s)) / "depth.exr", z);
   }
-  dir = temp_dir("images");
-  json spec = {{"kind", "images"}, {"name", "fcn-test-images"}, {"camera", "thesis-kowa"}, {"sources", {src.string()}},
+  dir = temp_dir("images" + std::to_string(made.size()));
+  json spec = {{"kind", "images"}, {"name", "fcn-test-images"}, {"camera", camera}, {"sources", {src.string()}},
                {"train_fraction", 0.5}, {"seed", 2}};
   simulate::build_dataset(simulate::parse_dataset_spec(spec), dir);
   return dir;
@@ -341,6 +344,28 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_NEAR(e.confusion.top1(), top1 / n, 1e-12);
   EXPECT_NEAR(e.mape_discrete, 100 * rel / n, 1e-3);
   EXPECT_EQ(e.confusion.total(), e.pixels);
+}
+
+// The shipped models on a small held-out set (two 192x96 astronaut crops with strips at Psi -4, 3,
+// 10, imaged through each model's own camera), pinned to bands around the values measured with them
+// (2026-12-16; README "FCN depth"): a retrained model, or a change in the imaging or inference chain,
+// shows here.
+TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
+  const fs::path models = fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn";
+  struct Pin {
+    const char* name;
+    double mad_discrete, mad_continuous, top1;
+  };
+  for (const Pin& pin : {Pin{"fixed-mask", PINNED_FIXED_MAD_D, PINNED_FIXED_MAD_C, PINNED_FIXED_TOP1},
+                         Pin{"default", PINNED_LEARNED_MAD_D, PINNED_LEARNED_MAD_C, PINNED_LEARNED_TOP1}}) {
+    DepthModel m = load_model(models / pin.name);
+    const fs::path set = small_images_set((models / pin.name / "camera.json").string());
+    const FcnEvaluation e = evaluate_fcn(m, set, "all");
+    std::printf("FCN %s: MAD discrete %.4f continuous %.4f top-1 %.4f\n", pin.name, e.mad_discrete, e.mad_continuous, e.confusion.top1());
+    EXPECT_NEAR(e.mad_discrete, pin.mad_discrete, 0.03) << pin.name;
+    EXPECT_NEAR(e.mad_continuous, pin.mad_continuous, 0.03) << pin.name;
+    EXPECT_NEAR(e.confusion.top1(), pin.top1, 0.01) << pin.name;
+  }
 }
 
 TEST(FcnModel, ExposureNormalisationIsTheClippedBoxMean) {

@@ -314,21 +314,28 @@ TEST(ListaModel, SpecValidationNamesTheField) {
   EXPECT_NE(msg(j).find("datasets"), std::string::npos);
 }
 
-// --- the shipped models (when present) restore a held-out Kodak image better than the raw ---
+// --- the shipped models restore a held-out Kodak crop (kodim14, Psi = 8) as well as they did ---
+constexpr double PINNED_T4_PSI8 = 1.9485, PINNED_T8_PSI8 = 1.9512, PINNED_T4_BLIND = 1.8272, PINNED_T8_BLIND = 1.8345;
 TEST(ListaModel, ShippedModelsBeatTheDemosaicedRawOnAHeldOutImage) {
   const fs::path dir = default_models_dir();
   const auto cap = capture("kodim14.png", 200, 150, 256, 192, 8, 9);
   const Image ref = linear_to_srgb(cap.aif);
   const double raw = metrics::psnr(ref, linear_to_srgb(cap.preview), 1);
   int tested = 0;
-  for (const char* name : {"t4-psi8", "t8-psi8", "t4-blind", "t8-blind"}) {
-    if (!fs::exists(dir / name / "network.json")) continue;
+  // Each shipped model's gain over the demosaiced raw on this held-out crop, pinned to a band of
+  // +-0.05 dB around the value measured with it (2026-12-16; README "LISTA"): a retrained model, or
+  // a change anywhere in the imaging and restore chain, shows here.
+  const std::map<std::string, double> pinned = {{"t4-psi8", PINNED_T4_PSI8}, {"t8-psi8", PINNED_T8_PSI8},
+                                                {"t4-blind", PINNED_T4_BLIND}, {"t8-blind", PINNED_T8_BLIND}};
+  for (const auto& [name, gain] : pinned) {
+    ASSERT_TRUE(fs::exists(dir / name / "network.json")) << "the shipped LISTA model " << name << " is missing from " << dir;
     const Network net = load_network(dir / name);
     const double p = metrics::psnr(ref, linear_to_srgb(restore_lista(cap.raw, net, Cfa::RGGB, {})), 1);
-    EXPECT_GT(p, raw + 1.0) << name;
+    std::printf("LISTA %s: %.4f dB over the raw %.4f dB\n", name.c_str(), p - raw, raw);
+    EXPECT_NEAR(p - raw, gain, 0.05) << name;
     ++tested;
   }
-  EXPECT_EQ(tested, 4) << "the shipped LISTA models are missing from " << dir;
+  EXPECT_EQ(tested, 4);
 }
 
 }  // namespace

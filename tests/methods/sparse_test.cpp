@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -317,6 +318,7 @@ Scene capture(const Image& aif, const Image& psi, std::uint64_t seed) {
 
 double srgb_psnr(const Image& a, const Image& b) { return metrics::psnr(linear_to_srgb(a), linear_to_srgb(b), 1.0); }
 
+constexpr double kPinnedOmpGainDb = 2.6657;
 TEST(Edof, BlindRestoreBeatsTheDemosaicedRawOnAHeldOutImage) {
   const simulate::Optics optics(kowa());
   const Dictionary d = load_dictionary(kModel);
@@ -329,7 +331,10 @@ TEST(Edof, BlindRestoreBeatsTheDemosaicedRawOnAHeldOutImage) {
   EdofStats st;
   const Image r = restore_edof(s.raw, dict, {}, &st);
   const double p_raw = srgb_psnr(aif, s.preview), p_omp = srgb_psnr(aif, r);
-  EXPECT_GT(p_omp, p_raw + 0.5) << "raw " << p_raw << " omp " << p_omp;
+  // The shipped dictionary's gain on this held-out crop, pinned to +-0.05 dB of the value measured
+  // with it (2026-12-16): a retrained dictionary or a change in the chain shows here.
+  std::printf("OMP blind: %.4f dB over the raw %.4f dB\n", p_omp - p_raw, p_raw);
+  EXPECT_NEAR(p_omp - p_raw, kPinnedOmpGainDb, 0.05) << "raw " << p_raw << " omp " << p_omp;
   EXPECT_GT(st.mean_atoms, 0.5);
   // Same input, same bytes.
   const Image r2 = restore_edof(s.raw, dict, {});

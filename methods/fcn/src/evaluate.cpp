@@ -50,7 +50,7 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   double seconds = 0, mpix = 0;
   Rng rng(12345);
   for (const auto& it : man.at("items")) {
-    if (it.at("split").get<std::string>() != split) continue;
+    if (split != "all" && it.at("split").get<std::string>() != split) continue;
     const fs::path d = dir / "items" / it.at("id").get<std::string>();
     const Image raw = read_image(d / "raw.png"), psi = read_image(d / "psi.exr"), depth = read_image(d / "depth.exr");
     const Image valid = fs::exists(d / "valid.png") ? read_image(d / "valid.png") : Image();
