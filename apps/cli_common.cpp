@@ -1,6 +1,9 @@
 #include "cli_common.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -63,5 +66,64 @@ std::vector<CLI::ConfigItem> JsonConfig::from_config(std::istream& input) const 
 }
 
 void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
+
+std::uint64_t parse_seed(const std::string& text, const std::string& option) {
+  const std::string bad = option + ": \"" + text + "\" is not a whole number in 0 ... 18446744073709551615";
+  if (text.empty() || text.size() > 20) throw UsageError(bad);
+  std::uint64_t v = 0;
+  for (char c : text) {
+    if (c < '0' || c > '9') throw UsageError(bad);
+    const std::uint64_t d = std::uint64_t(c - '0');
+    if (v > (UINT64_MAX - d) / 10) throw UsageError(bad);
+    v = v * 10 + d;
+  }
+  return v;
+}
+
+namespace {
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (std::filesystem::exists(a, ec) && std::filesystem::exists(b, ec)) return std::filesystem::equivalent(a, b, ec);
+  return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+}
+}  // namespace
+
+void check_output(const std::string& command, const std::string& option, const std::filesystem::path& out,
+                  const std::vector<std::string>& extensions, const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  if (out.empty()) throw UsageError(command + " " + option + ": empty path");
+  if (!extensions.empty()) {
+    std::string ext = out.extension().string(), list;
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    bool ok = false;
+    for (const auto& e : extensions) ok |= e == ext, list += (list.empty() ? "" : " or ") + e;
+    if (!ok) throw UsageError(command + " " + option + " " + out.string() + ": write " + list);
+  }
+  std::error_code ec;
+  if (fs::is_directory(out, ec)) throw UsageError(command + " " + option + " " + out.string() + ": is a folder");
+  const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  if (fs::exists(parent, ec) && !fs::is_directory(parent, ec))
+    throw UsageError(command + " " + option + " " + out.string() + ": " + parent.string() + " is not a folder");
+  for (const auto& in : inputs)
+    if (!in.empty() && same_file(out, in))
+      throw UsageError(command + " " + option + " " + out.string() + ": it is an input (" + in.string() + "); write elsewhere");
+}
+
+void check_output_folder(const std::string& command, const std::string& option, const std::filesystem::path& dir,
+                         const std::vector<std::string>& files, const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw UsageError(command + " " + option + " " + dir.string() + ": is a file, not a folder");
+  for (const auto& f : files)
+    for (const auto& in : inputs)
+      if (!in.empty() && same_file(dir / f, in))
+        throw UsageError(command + " " + option + " " + dir.string() + ": it would write " + f + " over the input " + in.string());
+}
+
+double check_number(const std::string& option, double v, double lo, double hi) {
+  if (!std::isfinite(v) || v < lo || v > hi)
+    throw UsageError(option + ": " + format_number(v) + " is not a finite number in [" + format_number(lo) + " ... " + format_number(hi) + "]");
+  return v;
+}
 
 }  // namespace phasebench::cli

@@ -16,6 +16,7 @@ namespace phasebench::cli {
 
 struct Globals {
   std::uint64_t seed = 1;
+  bool seed_given = false;  // commands whose seed comes from elsewhere (a spec) refuse a --seed
   int threads = 0;
   std::string log_level = "info";
 };
@@ -34,6 +35,21 @@ class JsonConfig : public CLI::Config {
                         std::string prefix) const override;
   std::vector<CLI::ConfigItem> from_config(std::istream& input) const override;
 };
+
+// A seed written in decimal, exactly: 0 ... 2^64 - 1; anything else (a sign, a fraction, an
+// exponent, a larger value) is a UsageError naming `option`.
+std::uint64_t parse_seed(const std::string& text, const std::string& option);
+
+// Output checks before any work: the extension is one of `extensions` (empty: any), the folder
+// exists or can be made, and no output resolves to an input (the same path, a symbolic or a hard
+// link to it). `command` names the command in messages.
+void check_output(const std::string& command, const std::string& option, const std::filesystem::path& out,
+                  const std::vector<std::string>& extensions, const std::vector<std::filesystem::path>& inputs);
+// The same for a folder a command writes files into: none of `files` inside it may be an input.
+void check_output_folder(const std::string& command, const std::string& option, const std::filesystem::path& dir,
+                         const std::vector<std::string>& files, const std::vector<std::filesystem::path>& inputs);
+// A finite number within [lo, hi], else a UsageError naming the option.
+double check_number(const std::string& option, double v, double lo, double hi);
 
 // Prints JSON to stdout (pretty) with NaN/inf turned into null.
 void print_json(const nlohmann::json& j);

@@ -88,10 +88,7 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
   if (const std::string why = m->unsuitable(cfg); !why.empty())
     throw UsageError(std::string(command) + " --method " + a.method + " --camera " + cfg.name + ": " + why +
                      (a.camera_given ? "; image the raw with that camera, or leave --camera out" : ""));
-  if (a.noise_dn) {
-    if (!std::isfinite(*a.noise_dn) || *a.noise_dn < 0) throw UsageError(std::string(command) + " --noise-dn: must be a finite value >= 0");
-    cfg.sensor.noise.awgn_sigma_dn = *a.noise_dn;
-  }
+  if (a.noise_dn) cfg.sensor.noise.awgn_sigma_dn = check_number(std::string(command) + " --noise-dn", *a.noise_dn, 0, 255);
   auto t0 = std::chrono::steady_clock::now();
   auto lap = [&t0](const char* what) {
     const auto t = std::chrono::steady_clock::now();
@@ -107,7 +104,7 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
     if (!m->told_psi() && a.opt.psi)
       throw UsageError(std::string(command) + " --psi: method " + a.method + " is blind; --psi is for told-Psi methods");
     if (a.opt.psi) {
-      if (!std::isfinite(*a.opt.psi)) throw UsageError(std::string(command) + " --psi: must be finite");
+      check_number(std::string(command) + " --psi", *a.opt.psi, cfg.psi_min, cfg.psi_max);  // the camera's working range
       told = Image(raw.width, raw.height, {"Psi"}, float(*a.opt.psi));
     }
   }
@@ -122,15 +119,6 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
   return o;
 }
 
-void check_output(const std::string& out, const std::string& raw, const std::vector<std::string>& extensions, const char* command) {
-  const std::string ext = fs::path(out).extension().string();
-  bool ok = false;
-  std::string list;
-  for (const auto& e : extensions) ok |= e == ext, list += (list.empty() ? "" : " or ") + e;
-  if (!ok) throw UsageError(std::string(command) + " --out " + out + ": write " + list);
-  std::error_code ec;
-  if (fs::exists(out) && fs::equivalent(out, raw, ec)) throw UsageError(std::string(command) + " --out: it is the input --raw " + raw);
-}
 }  // namespace
 
 void register_methods(CLI::App& app) {
@@ -154,18 +142,20 @@ void register_methods(CLI::App& app) {
     c->callback([a, c, task, name] {
       a->camera_given = c->get_option("--camera")->count() > 0;
       set_action([a, task, name] {
-        check_output(a->out, a->raw, task == Task::Restore ? std::vector<std::string>{".png", ".exr"} : std::vector<std::string>{".exr"}, name);
+        const fs::path out(a->out), stem = out.parent_path() / out.stem();
+        const std::vector<fs::path> inputs{a->raw};
+        check_output(name, "--out", out, task == Task::Restore ? std::vector<std::string>{".png", ".exr"} : std::vector<std::string>{".exr"}, inputs);
+        if (task == Task::Depth)
+          for (const char* suffix : {"_colour.png", "_confidence.exr", "_depth.exr"}) check_output(name, "--out", stem.string() + suffix, {}, inputs);
         std::unique_ptr<methods::Method> m;
         simulate::CameraConfig cfg;
         const methods::MethodOutput o = run_one(*a, task, name, m, cfg);
         const auto t_run = std::chrono::steady_clock::now();
-        const fs::path out(a->out);
         nlohmann::json printed = {{"out", a->out}, {"method", m->id()}, {"camera", cfg.name}};
         if (task == Task::Restore) {
           write_image(out, out.extension() == ".exr" ? o.rgb : linear_to_srgb(o.rgb));
         } else {
           const simulate::Optics optics(cfg);
-          const fs::path stem = out.parent_path() / out.stem();
           write_image(out, o.psi);
           write_image(stem.string() + "_colour.png", reports::false_colour(o.psi, cfg.psi_min, cfg.psi_max, 12));
           if (!o.confidence.empty()) write_image(stem.string() + "_confidence.exr", o.confidence);

@@ -45,7 +45,14 @@ void register_simulate(CLI::App& app) {
     set_action([a] {
       if (a->depth.empty() && !a->psi && a->psi_map.empty())
         throw UsageError("simulate: give one of --depth, --psi or --psi-map");
+      // Nothing simulate writes may land on an input (an --rgb inside its own --out, say).
+      check_output_folder("simulate", "--out", a->out,
+                          {"raw.png", "raw.exr", "aif.exr", "coded_rgb.exr", "psi.exr", "labels.png", "depth.exr", "valid.png", "preview.png",
+                           "meta.json"},
+                          {a->rgb, a->depth, a->psi_map});
+      check_number("simulate --background-m", a->background_m, 1e-6, 1e300);
       const CameraConfig cfg = load_camera(a->camera);
+      if (a->psi) check_number("simulate --psi", *a->psi, cfg.psi_min, cfg.psi_max);
       const Optics optics(cfg);
       const Image rgb = read_linear_rgb(a->rgb);
       PsiMapOptions mo;

@@ -7,6 +7,7 @@
 #include <malloc.h>
 
 #include <iostream>
+#include <thread>
 
 #include "cli_common.h"
 #include "phasebench/core/error.h"
@@ -24,9 +25,16 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("phasebench ") + PHASEBENCH_VERSION);
   app.require_subcommand(1);
   app.fallthrough();
+  // Unknown keys in a --config file are errors, as on the command line (subcommands inherit this).
+  app.allow_config_extras(CLI::config_extras_mode::error);
   auto& g = cli::globals();
-  app.add_option("--seed", g.seed, "Seed of every random draw (same seed, same bytes)")->capture_default_str();
-  app.add_option("--threads", g.threads, "Worker threads (0: all cores)")->capture_default_str();
+  std::string seed_text = std::to_string(g.seed);
+  auto* seed_opt = app.add_option("--seed", seed_text, "Seed of every random draw, 0 ... 18446744073709551615 (same seed, same bytes)")
+                       ->capture_default_str();
+  const int max_threads = 4 * int(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("--threads", g.threads, "Worker threads, 0 (all cores) ... " + std::to_string(max_threads))
+      ->capture_default_str()
+      ->check(CLI::Range(0, max_threads));
   app.add_option("--log-level", g.log_level, "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
@@ -47,6 +55,11 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    g.seed = cli::parse_seed(seed_text, "--seed");
+    g.seed_given = seed_opt->count() > 0;
+  } catch (const UsageError& e) {  // a --config file that is not JSON, a bad seed
+    std::cerr << "phasebench: error: " << e.what() << std::endl;
+    return 2;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
