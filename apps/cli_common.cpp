@@ -97,7 +97,7 @@ void check_output(const std::string& command, const std::string& option, const s
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     bool ok = false;
     for (const auto& e : extensions) ok |= e == ext, list += (list.empty() ? "" : " or ") + e;
-    if (!ok) throw UsageError(command + " " + option + " " + out.string() + ": write " + list);
+    if (!ok) throw UsageError(command + " " + option + " " + out.string() + ": the file name must end in " + list);
   }
   std::error_code ec;
   if (fs::is_directory(out, ec)) throw UsageError(command + " " + option + " " + out.string() + ": is a folder");

@@ -41,6 +41,15 @@ nlohmann::json optics_summary(const Optics& o) {
   return j;
 }
 
+// Psi values of the optics commands: finite and within +-1000, the bound of a camera's own range.
+double checked_psi(const std::string& option, double psi) { return check_number(option, psi, -1000, 1000); }
+std::vector<double> psi_grid(const std::string& text, const std::string& option) {
+  auto psis = parse_number_grid(text, option);
+  if (psis.size() > 100000) throw UsageError(option + " " + text + ": more than 100000 values");
+  for (double p : psis) checked_psi(option, p);
+  return psis;
+}
+
 void add_camera_option(CLI::App* c, std::string& camera) {
   c->add_option("--camera", camera, "Camera preset (configs/cameras) or JSON file")->capture_default_str();
 }
@@ -75,7 +84,13 @@ void register_optics(CLI::App& app) {
     c->add_flag("--json", a->json, "Print a JSON summary");
     c->callback([a] {
       set_action([a] {
-        if (a->size != 0 && (a->size < 1 || a->size % 2 == 0)) throw UsageError("--size must be odd and positive");
+        if (a->size != 0 && (a->size < 1 || a->size % 2 == 0 || a->size > 4095))
+          throw UsageError("--size " + std::to_string(a->size) + ": must be odd, 1 ... 4095 (or 0 for the energy rule)");
+        // |Psi| <= 1000 is the bound of a camera's own psi range; beyond it the Hankel quadrature
+        // grows without limit and no kernel holds the blur.
+        checked_psi("--psi", a->psi);
+        // A PSF is unit-sum floating point: an 8-bit PNG would round most of it to zero.
+        check_output("psf", "--out", a->out, {".exr"}, {});
         Optics o(simulate::load_camera(a->camera));
         Image img;
         nlohmann::json ch = nlohmann::json::array();
@@ -119,6 +134,7 @@ void register_optics(CLI::App& app) {
     c->add_option("--plot", a->plot, "Also write an SVG or PNG plot");
     c->callback([a] {
       set_action([a] {
+        if (!a->plot.empty()) check_output("mtf", "--plot", a->plot, {".svg", ".png"}, {});
         Optics o(simulate::load_camera(a->camera));
         nlohmann::json out;
         reports::LinePlot plot;
@@ -128,7 +144,9 @@ void register_optics(CLI::App& app) {
         const auto& cfg = o.config();
         if (!a->psi_range.empty()) {
           if ((a->freq < 0) == (a->freq_fc < 0)) throw UsageError("--psi-range needs exactly one of --freq, --freq-fc");
-          auto psis = parse_number_grid(a->psi_range, "--psi-range");
+          auto psis = psi_grid(a->psi_range, "--psi-range");
+          if (a->freq >= 0) check_number("--freq", a->freq, 0, 1e6);
+          if (a->freq_fc >= 0) check_number("--freq-fc", a->freq_fc, 0, 1e6);
           out["psi"] = psis;
           plot.title = cfg.name + ": MTF vs Psi at " +
                        (a->freq >= 0 ? format_number(a->freq) + " cycles/px" : format_number(a->freq_fc) + " f_c");
@@ -141,6 +159,8 @@ void register_optics(CLI::App& app) {
             plot.series.push_back(s);
           }
         } else {
+          checked_psi("--psi", a->psi);
+          if (a->points < 2 || a->points > 100000) throw UsageError("--points " + std::to_string(a->points) + ": must be 2 ... 100000");
           out["psi"] = a->psi;
           plot.title = cfg.name + ": MTF at Psi = " + format_number(a->psi);
           plot.xlabel = "cycles per pixel";
@@ -182,8 +202,10 @@ void register_optics(CLI::App& app) {
     c->add_option("--plot", a->plot, "Also write an SVG or PNG plot");
     c->callback([a] {
       set_action([a] {
+        if (!a->plot.empty()) check_output("psfde", "--plot", a->plot, {".svg", ".png"}, {});
+        auto psis = psi_grid(a->psi_range, "--psi-range");
+        check_number("--r-max", a->r_max, 1, 1024);
         Optics o(simulate::load_camera(a->camera));
-        auto psis = parse_number_grid(a->psi_range, "--psi-range");
         simulate::PsfdeGrid g{a->r_max, 0.125};
         nlohmann::json out;
         out["psi"] = psis;
@@ -245,7 +267,8 @@ void register_optics(CLI::App& app) {
         opt.radius_step = a->radius_step;
         opt.phase_step = a->phase_step;
         opt.phase_max = a->phase_max;
-        opt.psis = parse_number_grid(a->psi_range, "--psi-range");
+        opt.psis = psi_grid(a->psi_range, "--psi-range");
+        check_number("--r-max", a->r_max, 1, 1024);
         opt.grid = {a->r_max, 0.125};
         opt.prune = !a->no_prune;
         opt.max_candidates = a->max_candidates;
@@ -301,6 +324,7 @@ void register_optics(CLI::App& app) {
     c2->add_option("--psi", *psi, "Psi at the reference wavelength")->required();
     c2->callback([camera2, psi] {
       set_action([camera2, psi] {
+        checked_psi("--psi", *psi);
         Optics o(simulate::load_camera(*camera2));
         print_json({{"psi", *psi}, {"depth_m", num(o.depth_from_psi(*psi))}, {"psi_infinity", o.psi_infinity()}});
       });

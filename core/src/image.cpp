@@ -98,4 +98,35 @@ Image crop(const Image& img, int x0, int y0, int w, int h) {
   return out;
 }
 
+namespace {
+template <class Bad>
+PixelScan scan(const Image& img, int c0, int c1, Bad bad) {
+  PixelScan s;
+  for (int c = c0; c < c1; ++c) {
+    const float* p = img.plane(c);
+    for (std::size_t i = 0; i < img.plane_size(); ++i)
+      if (bad(p[i])) {
+        if (s.count++ == 0) s.x = int(i % std::size_t(img.width)), s.y = int(i / std::size_t(img.width)), s.channel = c, s.value = p[i];
+      }
+  }
+  return s;
+}
+}  // namespace
+
+std::string PixelScan::first(const Image& img) const {
+  if (count == 0) return "";
+  std::string v = std::isnan(value) ? "nan" : std::isinf(value) ? (value > 0 ? "inf" : "-inf") : std::to_string(value);
+  const std::string name = channel >= 0 && channel < int(img.channel_names.size()) ? img.channel_names[channel] : std::to_string(channel);
+  return "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " + name + " = " + v;
+}
+
+PixelScan scan_non_finite(const Image& img) {
+  return scan(img, 0, img.channels, [](float v) { return !std::isfinite(v); });
+}
+
+PixelScan scan_invalid_depth(const Image& img, int channel) {
+  if (channel < 0 || channel >= img.channels) throw Error("scan_invalid_depth: no channel " + std::to_string(channel));
+  return scan(img, channel, channel + 1, [](float v) { return !(v > 0); });
+}
+
 }  // namespace phasebench

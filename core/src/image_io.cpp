@@ -486,12 +486,20 @@ Image read_linear_rgb(const fs::path& path) {
     }
     img = srgb_to_linear(img);
   }
-  for (float v : img.data)
-    if (!std::isfinite(v)) throw UsageError("image " + path.string() + " holds non-finite values");
+  const PixelScan bad = scan_non_finite(img);
+  if (bad.count)
+    throw UsageError("image " + path.string() + ": " + std::to_string(bad.count) + " non-finite value(s), the first at " + bad.first(img));
   return img;
 }
 
 Image read_scalar_map(const fs::path& path, const std::vector<std::string>& names) {
+  // An integer image holds fractions of its full scale, not metres or Psi: a PNG read as a depth
+  // map would put every object within a metre of the camera without a word.
+  if (checked_format(path) != Format::Exr) {
+    const ImageHeader h = read_image_header(path);
+    throw UsageError("image " + path.string() + ": a depth or Psi map must be a float EXR; this is a " + std::to_string(h.bits) +
+                     "-bit " + h.format + " (values in [0, 1], not metres)");
+  }
   Image any = read_image(path);
   if (any.channels == 1) return any;
   for (const auto& n : names) {

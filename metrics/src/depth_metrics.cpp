@@ -22,7 +22,8 @@ PsiErrors psi_errors(const Image& est, const Image& gt, const Image* mask) {
     if (mask && mask->data[i] <= 0.5f) continue;
     double g = gt.data[i], p = est.data[i];
     if (!std::isfinite(g)) continue;
-    if (!std::isfinite(p)) throw Error("psi_errors: estimate holds a non-finite value at pixel " + std::to_string(i));
+    if (!std::isfinite(p)) throw UsageError("psi_errors: the estimate holds a non-finite value at pixel (" + std::to_string(i % std::size_t(gt.width)) + ", " +
+                                          std::to_string(i / std::size_t(gt.width)) + ")");
     sa += std::fabs(p - g);
     s2 += (p - g) * (p - g);
     ++e.count;
@@ -44,7 +45,7 @@ MetricDepthErrors depth_errors(const Image& est, const Image& gt, const Image* m
     double g = gt.data[i], p = est.data[i];
     if (!std::isfinite(g) || g <= 0 || g >= max_valid) continue;
     if (std::isnan(p) || p <= 0)
-      throw Error("depth_errors: estimate must be positive (pixel (" + std::to_string(i % gt.width) + ", " + std::to_string(i / gt.width) +
+      throw UsageError("depth_errors: estimate must be positive (pixel (" + std::to_string(i % gt.width) + ", " + std::to_string(i / gt.width) +
                   ") holds " + std::to_string(p) + ")");
     ++e.count;
     if (!std::isfinite(p) || p >= max_valid) {

@@ -19,6 +19,19 @@ void check_pair(const Image& a, const Image& b, const Mask* mask, const char* wh
 
 bool valid(const Mask* m, std::size_t i) { return !m || m->data[i] > 0.5f; }
 
+// No NaN or inf reaches a metric silently: the first bad value (in a valid pixel, for all_pixels
+// false) is named by (x, y) and channel. SSIM checks every pixel, as its windows reach past the mask.
+void refuse_non_finite(const Image& img, int c0, int c1, const Mask* m, bool all_pixels, const char* what, const char* which) {
+  for (int c = c0; c < c1; ++c) {
+    const float* p = img.plane(c);
+    for (std::size_t i = 0; i < img.plane_size(); ++i)
+      if (!std::isfinite(p[i]) && (all_pixels || valid(m, i)))
+        throw UsageError(std::string(what) + ": the " + which + " image holds " + (std::isnan(p[i]) ? "nan" : "inf") + " at pixel (" +
+                         std::to_string(i % std::size_t(img.width)) + ", " + std::to_string(i / std::size_t(img.width)) +
+                         ") channel " + (c < int(img.channel_names.size()) ? img.channel_names[c] : std::to_string(c)));
+  }
+}
+
 }  // namespace
 
 std::vector<double> gaussian_taps(int size, double sigma) {
@@ -50,6 +63,10 @@ double mse(const Image& ref, const Image& test, const Mask* mask) {
     n += ref.channels;
   }
   if (n == 0) throw UsageError("mse: the mask leaves no valid pixel");
+  if (!std::isfinite(sum)) {  // find which value did it (only on this error path, so no cost otherwise)
+    refuse_non_finite(ref, 0, ref.channels, mask, false, "mse", "reference");
+    refuse_non_finite(test, 0, test.channels, mask, false, "mse", "test");
+  }
   return sum / double(n);
 }
 
@@ -139,6 +156,8 @@ Image ssim_map(const Image& ref, int ref_c, const Image& test, int test_c, const
 double ssim_channel(const Image& ref, int ref_c, const Image& test, int test_c, const SsimOptions& opt,
                     const Mask* mask) {
   check_pair(ref, test, mask, "ssim");
+  refuse_non_finite(ref, ref_c, ref_c + 1, mask, true, "ssim", "reference");
+  refuse_non_finite(test, test_c, test_c + 1, mask, true, "ssim", "test");
   // Per-row sums keep the result independent of the thread count (same bytes for the same input).
   const int r0 = opt.window / 2;
   std::vector<double> row_sum(std::max(1, ref.height), 0.0);

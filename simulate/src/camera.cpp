@@ -125,7 +125,9 @@ CameraConfig CameraConfig::from_json(const json& j) {
     c.psi_max = p->number("max", -1000, 1000, 10.0);
     c.psi_step = p->number("step", 0, 100, 0.1, true);
     if (c.psi_max < c.psi_min) config_fail("psi.max", format_number(c.psi_max) + " is smaller than psi.min " + format_number(c.psi_min));
-    if (c.psi_count() > 100000) config_fail("psi.step", "gives more than 100000 Psi samples");
+    // Counted in double: a tiny step must not overflow psi_count()'s int before it is refused.
+    if ((c.psi_max - c.psi_min) / c.psi_step + 1 > 100000)
+      config_fail("psi.step", format_number(c.psi_step) + " gives more than 100000 Psi samples over [psi.min, psi.max]");
     p->finish();
   }
 

@@ -95,11 +95,11 @@ void run_item(methods::Method& method, const methods::MethodInput& in, const Tru
   Image& result = restore ? o.rgb : o.psi;
   if (result.width != in.raw.width || result.height != in.raw.height || result.channels != (restore ? 3 : 1))
     throw Error("output has the wrong size or channel count");
-  std::size_t bad = 0;
-  for (float v : result.data) bad += !std::isfinite(v);
-  if (bad) {
+  // A NaN or inf output is not scored (it would poison the means): the item fails, naming the pixel.
+  if (const PixelScan bad = scan_non_finite(result); bad.count) {
     ++e.non_finite;
-    row["non_finite_values"] = bad;
+    row["non_finite_values"] = bad.count;
+    throw Error("output holds " + std::to_string(bad.count) + " non-finite value(s), the first at " + bad.first(result));
   }
   const ItemScore s = restore ? score_restore(t, result) : score_depth(t, result, optics);
   const double sec = median(times);

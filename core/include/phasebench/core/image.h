@@ -49,4 +49,17 @@ Image rotate90(const Image& img, int quarter_turns);
 // A sub-rectangle copy; throws if out of bounds.
 Image crop(const Image& img, int x0, int y0, int w, int h);
 
+// Values that fail a test, with the first one in reading order (channel, then y, then x), for
+// messages that tell the user which pixel to look at: "pixel (x, y) channel Z = nan".
+struct PixelScan {
+  std::size_t count = 0;
+  int x = -1, y = -1, channel = -1;
+  float value = 0;
+  std::string first(const Image& img) const;  // "" when count == 0
+};
+// Values that are NaN or +-inf, over every channel.
+PixelScan scan_non_finite(const Image& img);
+// Values of one channel that are NaN or <= 0 (a depth map: +inf is allowed and means infinity).
+PixelScan scan_invalid_depth(const Image& img, int channel = 0);
+
 }  // namespace phasebench

@@ -44,12 +44,14 @@ struct WriteOptions {
 
 void write_image(const std::filesystem::path& path, const Image& img, const WriteOptions& opt = {});
 
-// Reads an RGB image in linear light: EXR as stored, PNG/JPEG decoded from sRGB.
+// Reads an RGB image in linear light: EXR as stored, PNG/JPEG decoded from sRGB. Non-finite values
+// are refused, naming the first pixel.
 Image read_linear_rgb(const std::filesystem::path& path);
 
 // Reads a one-value-per-pixel map (depth in metres, Psi): a one-channel image, or the first of
-// `names` present in a multi-channel EXR (e.g. Z of a depth pass). NaN and inf are kept (callers
-// decide what they mean).
+// `names` present in a multi-channel EXR (e.g. Z of a depth pass). EXR only: a PNG/JPEG is refused
+// (its values are fractions of full scale, not metres). NaN and inf are kept (callers decide what
+// they mean; scan_invalid_depth() finds them).
 Image read_scalar_map(const std::filesystem::path& path, const std::vector<std::string>& names);
 
 }  // namespace phasebench
