@@ -114,6 +114,8 @@ void check_output_folder(const std::string& command, const std::string& option, 
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw UsageError(command + " " + option + " " + dir.string() + ": is a file, not a folder");
+  if (!fs::create_directories(dir, ec) && ec)
+    throw UsageError(command + " " + option + " " + dir.string() + ": cannot create the folder (" + ec.message() + ")");
   for (const auto& f : files)
     for (const auto& in : inputs)
       if (!in.empty() && same_file(dir / f, in))

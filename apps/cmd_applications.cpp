@@ -1,5 +1,6 @@
 // The thesis's applications of an all-in-focus image with a depth map: `refocus` (DSLR-like shallow
 // depth of field, Sec. 4.6.3) and `pointcloud` (Sec. 5.6).
+#include <cmath>
 #include <filesystem>
 
 #include "cli_common.h"
@@ -11,11 +12,31 @@ namespace phasebench::cli {
 namespace fs = std::filesystem;
 
 namespace {
-Image read_channels(const std::string& path, const std::string& what, int channels) {
-  const Image img = read_image(path);
-  if (img.channels < channels)
-    throw UsageError(what + " " + path + ": expected " + std::to_string(channels) + " channel(s), got " + std::to_string(img.channels));
-  return img;
+// Linear RGB (EXR as stored, PNG/JPEG decoded from sRGB); NaN or inf refused naming the pixel.
+Image read_rgb(const std::string& command, const std::string& path) {
+  try {
+    return read_linear_rgb(path);
+  } catch (const Error& e) {
+    throw UsageError(command + " --rgb: " + e.what());
+  }
+}
+// Depth in metres from a float EXR (channel Z or Depth, or its only channel). +inf means infinitely
+// far; NaN, zero or negative depth is refused naming the first pixel (no silent "treat as infinity").
+Image read_depth(const std::string& command, const std::string& path, const Image& rgb) {
+  Image z;
+  try {
+    z = read_scalar_map(path, {"Z", "Depth", "depth"});
+  } catch (const Error& e) {
+    throw UsageError(command + " --depth: " + e.what());
+  }
+  if (z.width != rgb.width || z.height != rgb.height)
+    throw UsageError(command + ": --depth is " + std::to_string(z.width) + "x" + std::to_string(z.height) + " but --rgb is " +
+                     std::to_string(rgb.width) + "x" + std::to_string(rgb.height));
+  const PixelScan bad = scan_invalid_depth(z);
+  if (bad.count)
+    throw UsageError(command + " --depth " + path + ": " + std::to_string(bad.count) + " pixel(s) hold no valid depth (NaN, 0 or negative; " +
+                     "+inf is allowed), first " + bad.first(z));
+  return z;
 }
 }  // namespace
 
@@ -37,7 +58,8 @@ void register_applications(CLI::App& app) {
     r->add_option("--out", a->out, "Refocused image (.exr linear, or .png sRGB)")->required();
     r->callback([a] {
       set_action([a] {
-        const Image rgb = read_channels(a->rgb, "--rgb", 3), z = read_channels(a->depth, "--depth", 1);
+        check_output("refocus", "--out", a->out, {".exr", ".png"}, {a->rgb, a->depth});
+        const Image rgb = read_rgb("refocus", a->rgb), z = read_depth("refocus", a->depth, rgb);
         simulate::RefocusOptions o;
         o.focus_m = a->focus_m;
         o.f_number = a->f_number;
@@ -63,7 +85,13 @@ void register_applications(CLI::App& app) {
     p->add_option("--out", a->out, "Point cloud (.ply)")->required();
     p->callback([a] {
       set_action([a] {
-        const Image rgb = read_channels(a->rgb, "--rgb", 3), z = read_channels(a->depth, "--depth", 1);
+        check_output("pointcloud", "--out", a->out, {".ply"}, {a->rgb, a->depth});
+        const Image rgb = read_rgb("pointcloud", a->rgb), z = read_depth("pointcloud", a->depth, rgb);
+        std::size_t kept = 0;  // the vertices write_point_cloud will keep (finite depth within 1 km)
+        for (int y = 0; y < z.height; y += a->stride)
+          for (int x = 0; x < z.width; x += a->stride) kept += std::isfinite(z.at(x, y)) && z.at(x, y) <= 1e3;
+        if (kept == 0)
+          throw UsageError("pointcloud --depth " + a->depth + ": no pixel has a finite depth up to 1 km; the cloud would be empty");
         const std::size_t n = simulate::write_point_cloud(a->out, rgb, z, simulate::load_camera(a->camera), a->stride);
         print_json({{"out", a->out}, {"vertices", n}});
       });

@@ -35,6 +35,7 @@ void register_bench(CLI::App& app) {
     b->callback([a] {
       set_action([a] {
         const auto suite = bench::load_suite(a->suite);
+        check_output_folder("bench", "--out", a->out, {"leaderboard.json", "leaderboard.md", "report.html"}, {a->suite});
         const auto s = bench::run_suite(suite, a->out);
         spdlog::info("{} items scored, {} failed, {} non-finite outputs in {:.1f} s; report: {}", s.items_scored, s.items_failed,
                      s.non_finite_outputs, s.seconds, s.report.string());

@@ -20,7 +20,10 @@ void register_dataset(CLI::App& app) {
     b->add_option("--out", a->out, "Output folder")->required();
     b->callback([a] {
       set_action([a] {
+        if (globals().seed_given)
+          throw UsageError("dataset build: --seed has no effect here; the set's seed is the spec's \"seed\" field (" + a->spec + ")");
         const auto spec = simulate::load_dataset_spec(a->spec);
+        check_output_folder("dataset build", "--out", a->out, {"manifest.json", "spec.json"}, {a->spec});
         const auto rep = simulate::build_dataset(spec, a->out);
         spdlog::info("{}: {} items ({} built, {} already there), {} files, {:.1f} MB in {:.1f} s", a->out, rep.items,
                      rep.built, rep.skipped, rep.files, double(rep.bytes) / 1e6, rep.seconds);

@@ -32,6 +32,8 @@ void register_render(CLI::App& app) {
       char slash = 0;
       if (std::sscanf(a->shard.c_str(), "%d%c%d", &si, &slash, &sn) != 3 || slash != '/')
         throw UsageError("--shard: expected I/N, got \"" + a->shard + "\"");
+      check_number("--timeout-s", a->timeout, 1, 1e6);
+      check_output_folder("render", "--out", a->out, {"manifest.json"}, {});
       render::RenderOptions o;
       o.blender = a->blender;
       o.timeout_s = a->timeout;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "phasebench/core/error.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/simulate/dataset.h"
 
@@ -38,6 +39,16 @@ void register_sparse(CLI::App& app) {
         std::vector<fs::path> files;
         for (const auto& src : a->images)
           for (const auto& f : simulate::list_images(simulate::resolve_source(src))) files.push_back(f);
+        if (files.empty()) throw UsageError("sparse train --images: no PNG, JPEG or EXR image found");
+        // Kodak is the restoration benchmark's evaluation set: a dictionary trained on it has seen the test.
+        const fs::path kodak = fs::weakly_canonical(simulate::shared_data_dir() / "kodak");
+        for (const auto& f : files)
+          if (fs::weakly_canonical(f).parent_path() == kodak)
+            throw UsageError("sparse train --images: " + f.string() + " is a Kodak image; Kodak is for evaluation only (train on shared:natural)");
+        if (a->atoms > a->trained_atoms)
+          throw UsageError("sparse train --atoms " + std::to_string(a->atoms) + ": more than --trained-atoms " + std::to_string(a->trained_atoms));
+        std::vector<fs::path> inputs(files.begin(), files.end());
+        check_output_folder("sparse train", "--out", a->out, {"dictionary.npy", "dictionary.json"}, inputs);
         sparse::DictionaryTrainingOptions o;
         o.samples = a->samples;
         o.trained_atoms = a->trained_atoms;

@@ -30,7 +30,10 @@ void register_train(CLI::App& app) {
     l->add_option("--spec", a->spec, "Training spec (JSON; configs/lista/*.json)")->required();
     l->add_option("--out", a->out, "Model folder (network.json + arrays, loss.json, loss.svg)")->required();
     l->add_option("--work", a->work, "Folder of the resumable checkpoint")->capture_default_str();
-    l->callback([a] { set_action([a] { torch_command("train lista", {{"spec", a->spec}, {"out", a->out}, {"work", a->work}}); }); });
+    l->callback([a] { set_action([a] {
+      check_output_folder("train lista", "--out", a->out, {"network.json", "loss.json"}, {a->spec});
+      check_output_folder("train lista", "--work", a->work, {}, {a->spec});
+      torch_command("train lista", {{"spec", a->spec}, {"out", a->out}, {"work", a->work}}); }); });
   }
   {
     struct A {
@@ -41,7 +44,10 @@ void register_train(CLI::App& app) {
     f->add_option("--spec", a->spec, "Training spec (JSON; configs/fcn/*.json)")->required();
     f->add_option("--out", a->out, "Model folder (model.pt, model.json, camera.json, plots, validation)")->required();
     f->add_option("--work", a->work, "Folder of checkpoints and the images set imaged with the learned mask")->capture_default_str();
-    f->callback([a] { set_action([a] { torch_command("train fcn", {{"spec", a->spec}, {"out", a->out}, {"work", a->work}}); }); });
+    f->callback([a] { set_action([a] {
+      check_output_folder("train fcn", "--out", a->out, {"model.pt", "model.json", "camera.json"}, {a->spec});
+      check_output_folder("train fcn", "--work", a->work, {}, {a->spec});
+      torch_command("train fcn", {{"spec", a->spec}, {"out", a->out}, {"work", a->work}}); }); });
   }
   {
     auto* g = app.add_subcommand("fcn", "FCN depth model tools");
@@ -57,6 +63,7 @@ void register_train(CLI::App& app) {
     e->add_option("--out", a->out, "Report folder")->required();
     e->callback([a] {
       set_action([a] {
+        check_output_folder("fcn evaluate", "--out", a->out, {}, {});
         torch_command("fcn evaluate", {{"model", a->model}, {"images", a->images}, {"split", a->split}, {"out", a->out}});
       });
     });

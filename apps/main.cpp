@@ -58,7 +58,12 @@ int main(int argc, char** argv) {
     g.seed = cli::parse_seed(seed_text, "--seed");
     g.seed_given = seed_opt->count() > 0;
   } catch (const UsageError& e) {  // a --config file that is not JSON, a bad seed
-    std::cerr << "phasebench: error: " << e.what() << std::endl;
+    std::string msg = e.what();
+    if (msg.rfind("--config:", 0) == 0) {  // the parser sees only the stream: name the file
+      const auto* c = app.get_config_ptr();
+      if (c && c->count()) msg = "--config " + c->as<std::string>() + msg.substr(8);
+    }
+    std::cerr << "phasebench: error: " << msg << std::endl;
     return 2;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

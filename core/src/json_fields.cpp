@@ -38,6 +38,7 @@ std::uint64_t JsonFields::unsigned_integer(const std::string& key, std::optional
     config_fail(field_path(key), "is required");
   }
   if (v->is_number_unsigned()) return v->get<std::uint64_t>();
+  if (v->is_number_integer() && v->get<std::int64_t>() >= 0) return std::uint64_t(v->get<std::int64_t>());  // built in C++
   if (v->is_number_integer()) config_fail(field_path(key), v->dump() + " is negative (expected 0 ... 18446744073709551615)");
   if (v->is_number_float())
     config_fail(field_path(key), v->dump() + " is not a whole number in 0 ... 18446744073709551615 (write it without a fraction or exponent)");
@@ -206,10 +207,13 @@ void JsonFields::finish() const {
 }
 
 json parse_json(const std::string& text, const std::string& source) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw ConfigError(source + ": the file is empty (expected a JSON object)");
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw ConfigError(source + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+    std::string what = e.what();  // "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
+    if (const auto p = what.find("] "); what.rfind("[json.exception", 0) == 0 && p != std::string::npos) what = what.substr(p + 2);
+    throw ConfigError(source + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + what);
   }
 }
 

@@ -71,7 +71,7 @@ DatasetSpec parse_dataset_spec(const json& j) {
   } else {
     s.camera = load_camera("thesis-kowa");
   }
-  s.seed = std::uint64_t(f.number("seed", 0, 9007199254740992.0, 1));
+  s.seed = f.unsigned_integer("seed", 1);
   s.model = parse_blur_model(f.string("model", {"linear", "occlusion"}, "occlusion"));
   s.noise = f.boolean("noise", true);
   const double default_fraction = s.kind == "patches" ? 0.8 : s.kind == "images" ? 0.7 : s.kind == "uniform" ? 0.75 : 0.0;
@@ -216,6 +216,7 @@ void for_each_split_source(const DatasetSpec& s, F&& fn) {
   const auto names = s.resolved["sources"].get<std::vector<std::string>>();
   for (std::size_t k = 0; k < s.sources.size(); ++k) {
     const auto files = list_images(s.sources[k]);
+    if (files.empty()) config_fail("sources[" + std::to_string(k) + "]", "\"" + names[k] + "\" holds no PNG, JPEG or EXR image");
     const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(files.size())));
     for (std::size_t i = 0; i < files.size(); ++i) {
       const std::string shown = fs::is_regular_file(s.sources[k]) ? names[k] : names[k] + "/" + files[i].filename().string();
@@ -273,6 +274,7 @@ std::vector<Item> plan_images(const DatasetSpec& s, const Optics& optics, PsfCac
   const auto names = s.resolved["sources"].get<std::vector<std::string>>();
   for (std::size_t k = 0; k < s.sources.size(); ++k) {
     const auto pairs = find_rgbd_pairs(s.sources[k]);
+    if (pairs.empty()) config_fail("sources[" + std::to_string(k) + "]", "\"" + names[k] + "\" holds no RGB + depth pair");
     const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(pairs.size())));
     for (std::size_t i = 0; i < pairs.size(); ++i)
       for (int q : s.quarter_turns) {
@@ -612,6 +614,49 @@ json file_list(const fs::path& root, const std::vector<fs::path>& folders, std::
   }
   return list;
 }
+// The temporaries of atomic writes (".NAME.tmpPID-N", core/atomic_file) that a killed build leaves.
+bool is_temp_file(const fs::path& p) {
+  const std::string n = p.filename().string();
+  return n.size() > 1 && n[0] == '.' && n.find(".tmp") != std::string::npos;
+}
+std::size_t sweep_temp_files(const fs::path& root) {
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() && is_temp_file(e.path())) stale.push_back(e.path());
+  for (const auto& p : stale) fs::remove(p);
+  if (!stale.empty()) spdlog::info("{}: removed {} temporary file(s) left by an interrupted build", root.string(), stale.size());
+  return stale.size();
+}
+
+// Each finished item's own record (ITEM/record.json, written last): its files' sizes and SHA-256, so
+// a resume re-checks the bytes of every item it skips (manifest or not), not only that meta.json exists.
+constexpr const char* kItemRecord = "record.json";
+json hash_item_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != kItemRecord) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  json list = json::array();
+  for (const auto& p : files)
+    list.push_back({{"path", fs::relative(p, dir).generic_string()}, {"bytes", fs::file_size(p)}, {"sha256", sha256_file(p)}});
+  return list;
+}
+void record_item(const fs::path& dir) { write_text_atomic(dir / kItemRecord, json({{"files", hash_item_files(dir)}}).dump(1) + "\n"); }
+// True when the item's files are exactly those its record lists, byte for byte.
+bool item_intact(const fs::path& dir, const std::string& id) {
+  const fs::path record = dir / kItemRecord;
+  if (!fs::exists(record)) {
+    if (fs::exists(dir)) spdlog::warn("item {}: interrupted before it was recorded; rebuilding it", id);
+    return false;
+  }
+  try {
+    const json want = load_json_file(record.string())["files"];
+    if (hash_item_files(dir) == want) return true;
+  } catch (const std::exception&) {
+  }
+  spdlog::warn("item {}: its files differ from their record (torn or modified); rebuilding it", id);
+  return false;
+}
 }  // namespace
 
 BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
@@ -625,8 +670,10 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
     write_text_atomic(out / "spec.json", spec_text);
   }
   BuildReport rep;
+  sweep_temp_files(out);
   if (fs::exists(out / "manifest.json")) {
     spdlog::info("{}: already complete (manifest.json present); run dataset verify to check it", out.string());
+    fs::remove_all(out / "work");  // a kill between the manifest and the clean-up leaves this
     const json m = load_json_file((out / "manifest.json").string());
     rep.items = int(m["items"].size());
     rep.skipped = rep.items;
@@ -647,10 +694,12 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
     Progress bar("patches " + s.name, units.size());
     for (std::size_t k = 0; k < units.size(); ++k) {
       const fs::path d = out / "work" / units[k].id;
-      if (fs::exists(d / "meta.json")) {
+      if (item_intact(d, units[k].id)) {
         ++rep.skipped;
       } else {
+        fs::remove_all(d);
         build_patch_unit(s, optics, psfs, units[k], int(k), d);
+        record_item(d);
         ++rep.built;
       }
       const json m = load_json_file((d / "meta.json").string());
@@ -670,10 +719,12 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
     Progress bar("dataset " + s.name, items.size());
     for (std::size_t k = 0; k < items.size(); ++k) {
       const fs::path d = out / "items" / items[k].id;
-      if (fs::exists(d / "meta.json")) {
+      if (item_intact(d, items[k].id)) {
         ++rep.skipped;
       } else {
+        fs::remove_all(d);
         items[k].build(d, derive_seed(s.seed, k));
+        record_item(d);
         ++rep.built;
       }
       manifest_items.push_back({{"id", items[k].id}, {"split", items[k].split}, {"source", items[k].source}});
@@ -730,8 +781,9 @@ json ensure_dataset(const DatasetRef& ref) {
 
 VerifyReport verify_dataset(const fs::path& dir) {
   VerifyReport r;
+  if (!fs::is_directory(dir)) throw UsageError("dataset verify: " + dir.string() + " is not a folder");
   if (!fs::exists(dir / "manifest.json")) {
-    r.problems.push_back("no manifest.json: the build is incomplete (run dataset build again to resume)");
+    r.problems.push_back("no manifest.json: the build is incomplete (run dataset build with the same --spec and --out to resume it)");
     return r;
   }
   const json m = load_json_file((dir / "manifest.json").string());
@@ -755,11 +807,12 @@ VerifyReport verify_dataset(const fs::path& dir) {
     if (sha256_file(p) != f["sha256"].get<std::string>()) r.problems.push_back(rel + ": SHA-256 differs (modified or corrupt)");
   }
   bar.finish();
-  for (const char* folder : {"items", "patches"})
-    if (fs::exists(dir / folder))
-      for (const auto& e : fs::recursive_directory_iterator(dir / folder))
-        if (e.is_regular_file() && !listed.count(fs::relative(e.path(), dir).generic_string()))
-          r.problems.push_back(fs::relative(e.path(), dir).generic_string() + ": not in the manifest");
+  // Anything else in the folder is stray (a leftover temporary, a file copied in by hand).
+  listed.insert("manifest.json");
+  listed.insert("spec.json");
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (!e.is_directory() && !listed.count(fs::relative(e.path(), dir).generic_string()))
+      r.problems.push_back(fs::relative(e.path(), dir).generic_string() + ": not in the manifest");
   return r;
 }
 

@@ -98,6 +98,17 @@ TEST(DatasetSpec, ErrorsNameTheField) {
   EXPECT_NE(msg({{"kind", "nonsense"}}).find("kind"), std::string::npos);
   EXPECT_NE(msg({{"kind", "patches"}, {"sources", {"shared:kodak"}}, {"rotations", 3}}).find("rotations"), std::string::npos);
   EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"/no/such/folder"}}}).find("sources[0]"), std::string::npos);
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"seed", 1.5}}).find("seed: 1.5 is not a whole number"), std::string::npos);
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"seed", -1}}).find("seed: -1 is negative"), std::string::npos);
+  // An empty source folder is an error naming it, not a set of 0 items.
+  const fs::path empty = fresh_dir("empty-source");
+  const DatasetSpec s = parse_dataset_spec({{"kind", "uniform"}, {"sources", {empty.string()}}, {"psi", {0}}});
+  try {
+    build_dataset(s, fresh_dir("empty-out"));
+    ADD_FAILURE() << "built a set from an empty folder";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sources[0]"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Dataset, UniformBuildIsDeterministicResumableAndVerified) {
@@ -136,15 +147,33 @@ TEST(Dataset, UniformBuildIsDeterministicResumableAndVerified) {
   EXPECT_EQ(rep.skipped, 3);
   EXPECT_EQ(slurp(a / "manifest.json"), manifest);
 
+  // A torn file in a finished item (its meta.json intact) is caught by the item's own record and the
+  // item rebuilt, even with the manifest gone; temporaries left by a kill are swept.
+  fs::remove(a / "manifest.json");
+  {
+    const fs::path raw = a / "items" / "src-img1-psi-04.0" / "raw.png";
+    const std::string bytes = slurp(raw);
+    write_text_atomic(raw, bytes.substr(0, bytes.size() / 2));
+  }
+  write_text_atomic(a / "items" / "src-img0-psi+08.0" / ".aif.tmp999-1", "partial");
+  rep = build_dataset(s, a);
+  EXPECT_EQ(rep.built, 1);
+  EXPECT_EQ(rep.skipped, 3);
+  EXPECT_EQ(slurp(a / "manifest.json"), manifest);
+  EXPECT_FALSE(fs::exists(a / "items" / "src-img0-psi+08.0" / ".aif.tmp999-1"));
+  EXPECT_TRUE(verify_dataset(a).problems.empty());
+
   // Corruption and stray files are reported.
   {
     std::ofstream f(a / "items" / "src-img0-psi+08.0" / "psi.exr", std::ios::app);
     f << "x";
   }
   write_text_atomic(a / "items" / "stray.txt", "?");
+  write_text_atomic(a / "notes.txt", "?");  // stray files are flagged anywhere, the top level too
   const auto v = verify_dataset(a);
-  ASSERT_EQ(v.problems.size(), 2u);
+  ASSERT_EQ(v.problems.size(), 3u);
   EXPECT_NE(v.problems[0].find("psi.exr"), std::string::npos);
+  EXPECT_THROW(verify_dataset(a / "no-such-folder"), UsageError);
 
   // A different spec into the same folder is refused.
   json j2 = j;
