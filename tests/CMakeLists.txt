@@ -24,6 +24,8 @@ phasebench_test(optics_test SOURCES simulate/camera_test.cpp simulate/optics_tes
 phasebench_test(cli_test SOURCES apps/cli_test.cpp LIBS phasebench::core)
 phasebench_test(hostile_input_test SOURCES apps/hostile_input_test.cpp LIBS phasebench::core)
 add_dependencies(hostile_input_test phasebench)
+phasebench_test(kill_resume_test SOURCES apps/kill_resume_test.cpp LIBS phasebench::core)
+add_dependencies(kill_resume_test phasebench)
 add_dependencies(cli_test phasebench)
 phasebench_test(cli_slow_test SLOW SOURCES apps/cli_slow_test.cpp LIBS phasebench::core phasebench::metrics)
 add_dependencies(cli_slow_test phasebench)

@@ -29,8 +29,17 @@ std::mutex& planner_mutex() {
   static std::mutex mu;
   return mu;
 }
+// Plans live until exit, then are destroyed (so leak checkers see every FFTW allocation freed).
+struct PlanCache : std::map<std::pair<int, int>, PlanPair> {
+  ~PlanCache() {
+    for (auto& [size, p] : *this) {
+      fftwf_destroy_plan(p.r2c);
+      fftwf_destroy_plan(p.c2r);
+    }
+  }
+};
 const PlanPair& plans_for(int nx, int ny) {
-  static std::map<std::pair<int, int>, PlanPair> cache;  // plans live until exit
+  static PlanCache cache;
   std::lock_guard<std::mutex> lock(planner_mutex());
   auto it = cache.find({nx, ny});
   if (it != cache.end()) return it->second;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
 
 namespace phasebench::simulate {
 
@@ -39,7 +40,7 @@ enum class Kind { Finite, Background, Invalid };
 
 // Shared core: classify and quantise per-pixel Psi values.
 template <class F>
-PsiMap build(const CameraConfig& cfg, int w, int h, F&& classify, const PsiMapOptions& opt, const char* what) {
+PsiMap build(const CameraConfig& cfg, int w, int h, F&& classify, const PsiMapOptions& opt, const char* what, const char* rule) {
   if (w <= 0 || h <= 0) throw UsageError(std::string(what) + ": empty image");
   PsiMap m;
   m.width = w;
@@ -56,8 +57,9 @@ PsiMap build(const CameraConfig& cfg, int w, int h, F&& classify, const PsiMapOp
     if (kind == Kind::Invalid) {
       ++m.invalid;
       if (opt.invalid == InvalidDepthPolicy::Error)
-        throw UsageError(std::string(what) + ": pixel (" + std::to_string(i % w) + ", " + std::to_string(i / w) +
-                         ") holds NaN, zero or a negative value; choose an invalid-depth policy (far or mask) to accept it");
+        throw UsageError(std::string(what) + ": pixel (" + std::to_string(i % w) + ", " + std::to_string(i / w) + ") holds " +
+                         (std::isnan(psi) ? std::string("nan") : format_number(psi)) + " (" + rule +
+                         "); choose an invalid-depth policy (far or mask) to accept it");
       if (opt.invalid == InvalidDepthPolicy::Mask) m.valid[i] = 0;
       psi = cfg.psi_min;
     } else if (kind == Kind::Background) {
@@ -87,7 +89,10 @@ PsiMap psi_map_from_depth(const Optics& optics, const Image& depth, const PsiMap
       optics.config(), depth.width, depth.height,
       [&](std::size_t i, double& psi) {
         const double z = depth.data[i];
-        if (std::isnan(z) || z <= 0) return Kind::Invalid;
+        if (std::isnan(z) || z <= 0) {
+          psi = z;  // for the message
+          return Kind::Invalid;
+        }
         if (!std::isfinite(z) || z >= opt.background_depth_m) {
           psi = psi_inf;
           return Kind::Background;
@@ -95,7 +100,7 @@ PsiMap psi_map_from_depth(const Optics& optics, const Image& depth, const PsiMap
         psi = optics.psi_from_depth(z);
         return Kind::Finite;
       },
-      opt, "depth map");
+      opt, "depth map", "depth must be positive; +inf means far");
 }
 
 PsiMap psi_map_from_psi(const CameraConfig& cfg, const Image& psi_img, const PsiMapOptions& opt) {
@@ -106,7 +111,7 @@ PsiMap psi_map_from_psi(const CameraConfig& cfg, const Image& psi_img, const Psi
         psi = psi_img.data[i];
         return std::isfinite(psi) ? Kind::Finite : Kind::Invalid;
       },
-      opt, "Psi map");
+      opt, "Psi map", "Psi must be finite");
 }
 
 PsiMap constant_psi_map(const CameraConfig& cfg, int width, int height, double psi) {
@@ -117,7 +122,7 @@ PsiMap constant_psi_map(const CameraConfig& cfg, int width, int height, double p
         p = psi;
         return Kind::Finite;
       },
-      {}, "constant Psi");
+      {}, "constant Psi", "");
 }
 
 Image psi_image(const CameraConfig& cfg, const PsiMap& m) {
