@@ -96,7 +96,10 @@ void run_metrics(const MetricsArgs& a) {
     out["data_range"] = a.data_range;
     out["psnr_db"] = num(metrics::psnr(ref, test, a.data_range, mp));
     out["mse"] = metrics::mse(ref, test, mp);
-    if (ref.channels == 3) {
+    if (ref.width < so.window || ref.height < so.window) {  // PSNR still means something; SSIM has no window
+      out["ssim"] = nullptr;
+      out["ssim_skipped"] = "the image is smaller than SSIM's " + std::to_string(so.window) + "x" + std::to_string(so.window) + " window";
+    } else if (ref.channels == 3) {
       auto s = metrics::ssim_color(ref, test, so, mp);
       out["ssim"] = s.mean_rgb;
       out["ssim_luma"] = s.luma;
@@ -132,7 +135,7 @@ void run_metrics(const MetricsArgs& a) {
   }
   for (auto it = out.begin(); it != out.end(); ++it) {
     std::cout << it.key() << ": ";
-    if (it->is_null()) std::cout << "inf";
+    if (it->is_null()) std::cout << (it.key() == "psnr_db" ? "inf" : "n/a");
     else if (it->is_string()) std::cout << it->get<std::string>();
     else std::cout << it->dump();
     std::cout << "\n";

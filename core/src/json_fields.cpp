@@ -208,11 +208,14 @@ void JsonFields::finish() const {
 
 json parse_json(const std::string& text, const std::string& source) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) throw ConfigError(source + ": the file is empty (expected a JSON object)");
+  if (text.find('\0') != std::string::npos || (static_cast<unsigned char>(text[0]) >= 0x80 && text.rfind("\xEF\xBB\xBF", 0) != 0))
+    throw ConfigError(source + ": not a JSON text file (it holds binary data; an image given where a JSON file belongs?)");
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
     std::string what = e.what();  // "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
     if (const auto p = what.find("] "); what.rfind("[json.exception", 0) == 0 && p != std::string::npos) what = what.substr(p + 2);
+    if (const auto p = what.find("; last read:"); p != std::string::npos) what.resize(p);  // may echo raw bytes
     throw ConfigError(source + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + what);
   }
 }

@@ -93,11 +93,14 @@ double compensation_merit(const std::vector<double>& c, const std::vector<double
 // ---------------------------------------------------------------- mask search
 
 std::vector<MaskCandidate> enumerate_masks(const MaskSearchOptions& opt) {
-  if (opt.rings < 1 || opt.rings > 4) throw UsageError("mask search: --rings must be 1..4");
-  if (!(opt.radius_step > 0 && opt.radius_step <= 0.5)) throw UsageError("mask search: radius step must be in (0, 0.5]");
-  if (!(opt.phase_step > 0)) throw UsageError("mask search: phase step must be positive");
+  if (opt.rings < 1 || opt.rings > 4) throw UsageError("mask search: --rings must be 1...4");
+  if (!(opt.radius_step > 0 && opt.radius_step <= 0.5)) throw UsageError("mask search: --radius-step must be in (0, 0.5]");
+  if (!(opt.phase_max > 0 && opt.phase_max <= 1000)) throw UsageError("mask search: --phase-max must be in (0, 1000] rad");
+  if (!(opt.phase_step > 0 && opt.phase_step <= opt.phase_max))
+    throw UsageError("mask search: --phase-step must be positive and at most --phase-max");
+  if (opt.phase_max / opt.phase_step > 1000) throw UsageError("mask search: --phase-max / --phase-step gives more than 1000 phases");
   const int G = int(std::llround(1.0 / opt.radius_step));
-  if (std::fabs(G * opt.radius_step - 1.0) > 1e-9) throw UsageError("mask search: 1 / radius step must be an integer");
+  if (std::fabs(G * opt.radius_step - 1.0) > 1e-9) throw UsageError("mask search: 1 / --radius-step must be an integer");
   std::vector<double> phases;
   for (int k = 1; k * opt.phase_step <= opt.phase_max + 1e-9; ++k) phases.push_back(k * opt.phase_step);
   const int E = opt.rings + 1;

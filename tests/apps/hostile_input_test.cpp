@@ -163,6 +163,9 @@ std::vector<Case> cases() {
       {"crash", "threads -1", "--threads -1 psi-to-depth --psi 1", 2, {"--threads"}},
       {"crash", "config not JSON", "--config {D}/notjson.json camera", 2, {"notjson.json"}},
       {"crash", "config empty", "--config {D}/empty.json camera", 2, {"empty.json"}},
+      {"crash", "mask-search --phase-max below the step", "mask-search --phase-max 0 --max-candidates 1", 2, {"--phase-max"}},
+      {"crash", "mask-search --phase-step inf", "mask-search --phase-step inf --max-candidates 1", 2, {"--phase-step"}},
+      {"crash", "mask-search --phase-max 1e9", "mask-search --phase-max 1e9 --max-candidates 1", 2, {"--phase-max"}},
       {"crash", "huge PNG header", "metrics --ref {D}/huge_header.png --test {D}/huge_header.png", 2, {"20000x20000"}},
       {"crash", "huge header in simulate", "simulate --rgb {D}/huge_header.png --psi 2 --out {D}/o/huge", 2, {"20000x20000"}},
       // ---- inputs destroyed
@@ -230,6 +233,8 @@ std::vector<Case> cases() {
       {"unclear-error", "refocus layers 0", "refocus --rgb {D}/lin.exr --depth {D}/depth.exr --layers 0 --out {D}/o/f.exr", 2, {"--layers"}},
       {"unclear-error", "render timeout -1", "render --count 1 --timeout-s -1 --out {D}/o/render", 2, {"--timeout-s"}},
       {"unclear-error", "sparse train on Kodak", "sparse train --images shared:kodak --out {D}/o/dict", 2, {"Kodak"}},
+      {"unclear-error", "an image given as a camera", "camera --camera {D}/rgb.png", 2, {"binary"}},
+      {"unclear-error", "an image given as a suite", "bench --suite {D}/rgb.png --out {D}/o/b", 2, {"binary"}},
       {"unclear-error", "unknown method", "restore --method nope --raw {D}/sim/raw.png --out {D}/o/r.png", 2, {"nope"}},
   };
 }

@@ -187,8 +187,9 @@ FcnTrainSpec parse_fcn_train_spec(const json& j) {
 }
 
 FcnTrainSpec load_fcn_train_spec(const fs::path& file) {
+  const json j = load_json_file(file.string());  // names the file itself when it is not JSON
   try {
-    return parse_fcn_train_spec(load_json_file(file.string()));
+    return parse_fcn_train_spec(j);
   } catch (const ConfigError& e) {
     throw ConfigError(file.string() + ": " + e.what());
   }

@@ -379,8 +379,9 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
 }
 
 ListaTrainSpec load_lista_train_spec(const fs::path& file) {
+  const json j = load_json_file(file.string());  // names the file itself when it is not JSON
   try {
-    return parse_lista_train_spec(load_json_file(file.string()));
+    return parse_lista_train_spec(j);
   } catch (const ConfigError& e) {
     throw ConfigError(file.string() + ": " + e.what());
   }
