@@ -33,7 +33,7 @@ TEST(Workflow, LocalSnakemakeRendersAndSimulatesEveryScene) {
     for (const char* f : {"raw.png", "aif.exr", "psi.exr", "meta.json"}) EXPECT_TRUE(fs::exists(d / "sim" / scene / f)) << scene << f;
     EXPECT_EQ(phasebench::read_image(d / "sim" / scene / "raw.png").channels, 1);
   }
-  const auto v = nlohmann::json::parse(phasebench::read_text_file(d / "render/verify.json"));
+  const auto v = nlohmann::json::parse(phasebench::read_text_file(d / "render-verify.json"));
   EXPECT_TRUE(v["problems"].empty()) << v.dump();
   EXPECT_GT(v["files_checked"].get<int>(), 8);
   const auto m = nlohmann::json::parse(phasebench::read_text_file(d / "render/manifest.json"));
