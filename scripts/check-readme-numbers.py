@@ -52,6 +52,20 @@ def fcn(model, key):
     return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
 
 
+def sweep(pitch, ref_nm, noise, metric, key="mean"):
+    def f():
+        for r in load("reports/table2-conditions/sweep.json")["rows"]:
+            if (r["pixel_pitch_um"], r["psi_reference_wavelength_nm"], r["awgn_sigma_dn"]) == (pitch, ref_nm, noise):
+                v = r[metric][key]
+                return v
+        raise KeyError(f"sweep row {pitch} um {ref_nm} nm {noise} DN")
+    return f
+
+
+def t2c(dataset, method, metric):
+    return lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
+
+
 # (README fragment with one group per number, [value functions], tolerance per number)
 CHECKS = [
     (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
@@ -105,6 +119,26 @@ CHECKS = [
     (r"\| MAD in Ψ: discrete / continuous \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [fcn("default", "mad_psi_discrete"), fcn("default", "mad_psi_continuous"), fcn("fixed-mask", "mad_psi_discrete"),
       fcn("fixed-mask", "mad_psi_continuous")], [0.005] * 4),
+    (r"\| thesis-kowa, 1.25 µm, Ψ at 450 nm, 3 DN \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
+     [sweep(1.25, 450, 3, "psnr_db"), lambda: sweep(1.25, 450, 3, "psnr_db", "ci95")()[0], lambda: sweep(1.25, 450, 3, "psnr_db", "ci95")()[1],
+      sweep(1.25, 450, 3, "ssim"), sweep(1.25, 450, 3, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
+    (r"1.67 µm \(the Ch. 4 sensor\), Ψ at 450 nm, 3 DN \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
+     [sweep(1.67, 450, 3, "psnr_db"), lambda: sweep(1.67, 450, 3, "psnr_db", "ci95")()[0], lambda: sweep(1.67, 450, 3, "psnr_db", "ci95")()[1],
+      sweep(1.67, 450, 3, "ssim"), sweep(1.67, 450, 3, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
+    (r"\| 1.25 µm, 450 nm, no noise \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
+     [sweep(1.25, 450, 0, "psnr_db"), lambda: sweep(1.25, 450, 0, "psnr_db", "ci95")()[0], lambda: sweep(1.25, 450, 0, "psnr_db", "ci95")()[1],
+      sweep(1.25, 450, 0, "ssim"), sweep(1.25, 450, 0, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
+    (r"4.65 µm \(the other Ch. 4 sensor\), 450 nm, 3 DN \| ([\d.]+) \| ([\d.]+) \|",
+     [sweep(4.65, 450, 3, "psnr_db"), sweep(4.65, 450, 3, "ssim")], [0.005, 0.0005]),
+    (r"blind OMP\s+([\d.]+) \[([\d.]+), ([\d.]+)\] dB / ([\d.]+), a gain of \+([\d.]+) dB",
+     [t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db"),
+      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "omp-blind")["metrics"]["psnr_db"]["ci95"][0],
+      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "omp-blind")["metrics"]["psnr_db"]["ci95"][1],
+      t2c("kodak-uniform-psi8-table2", "omp-blind", "ssim"),
+      lambda: t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db")() - t2c("kodak-uniform-psi8-table2", "raw-demosaiced", "psnr_db")()],
+     [0.005, 0.005, 0.005, 0.0005, 0.005]),
+    (r"OMP\s+told Ψ ([\d.]+); Wiener told Ψ ([\d.]+) \(below the raw",
+     [t2c("kodak-uniform-psi8-table2", "omp-told-psi", "psnr_db"), t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db")], [0.005, 0.005]),
 ]
 
 

@@ -69,6 +69,7 @@ def main():
     ap.add_argument("--wavelengths", default="450,530,600")
     ap.add_argument("--noise-dn", default="3", help="AWGN sigmas in 8-bit DN (the thesis: 'AWGN', level not stated)")
     ap.add_argument("--out", default="reports/table2-conditions")
+    ap.add_argument("--report-only", action="store_true", help="rewrite sweep.md and the plot from sweep.json")
     a = ap.parse_args()
     pitches = [float(v) for v in a.pitches.split(",")]
     wavelengths = [float(v) for v in a.wavelengths.split(",")]
@@ -82,7 +83,7 @@ def main():
     old = os.path.join(ROOT, a.out, "sweep.json")
     rows = [r for r in json.load(open(old))["rows"] if "ssim_luma" in r] if os.path.exists(old) else []
     t0 = time.time()
-    for w, p, sigma in [(w, p, n) for n in noises for w in wavelengths for p in pitches]:
+    for w, p, sigma in [] if a.report_only else [(w, p, n) for n in noises for w in wavelengths for p in pitches]:
         if True:
             tag = f"pitch{p:g}um-ref{w:g}nm" + ("" if sigma == 3 else f"-awgn{sigma:g}")
             cam = json.loads(json.dumps(base))
@@ -130,10 +131,17 @@ def main():
         md.append(f"| {r['pixel_pitch_um']:g} | {r['cutoff_over_nyquist_530nm']:.2f} | {r['psi_reference_wavelength_nm']:g} | {r['awgn_sigma_dn']:g} | "
                   f"{pm['mean']:.2f} [{pm['ci95'][0]:.2f}, {pm['ci95'][1]:.2f}] | {sm['mean']:.3f} [{sm['ci95'][0]:.3f}, {sm['ci95'][1]:.3f}] | "
                   f"{lm['mean']:.3f} |")
-    md += ["", f"Closest to the thesis (PSNR within 0.5 dB and SSIM within 0.02 weigh equally): {best['pixel_pitch_um']:g} um, "
-           f"Psi at {best['psi_reference_wavelength_nm']:g} nm: {best['psnr_db']['mean']:.2f} dB / {best['ssim']['mean']:.3f}.", ""]
+    at3 = [r for r in rows if r["awgn_sigma_dn"] == 3]
+    by_psnr = min(at3, key=lambda r: abs(r["psnr_db"]["mean"] - THESIS_RAW[0])) if at3 else best
+    md += ["", f"Closest to the thesis over every row (a PSNR error of 0.5 dB weighs as an SSIM error of 0.02): "
+           f"{best['pixel_pitch_um']:g} um, Psi at {best['psi_reference_wavelength_nm']:g} nm, AWGN {best['awgn_sigma_dn']:g} DN: "
+           f"{best['psnr_db']['mean']:.2f} dB / {best['ssim']['mean']:.3f}.",
+           f"Closest PSNR at our default AWGN of 3 DN (Table 2 states no level): {by_psnr['pixel_pitch_um']:g} um, Psi at {by_psnr['psi_reference_wavelength_nm']:g} nm: "
+           f"{by_psnr['psnr_db']['mean']:.2f} dB / {by_psnr['ssim']['mean']:.3f} (luma {by_psnr['ssim_luma']['mean']:.3f}).",
+           "No row matches both figures: at the thesis's PSNR our SSIM is lower (0.525 mean RGB, 0.574 luma, against 0.59); a lower noise "
+           "raises SSIM but PSNR with it. Every interval is wide (16 images): the thesis's raw PSNR lies inside the intervals of 1.25-2.5 um at 450 nm and 3 DN.", ""]
     open(os.path.join(ROOT, a.out, "sweep.md"), "w").write("\n".join(md))
-    svg_plot(rows, wavelengths, os.path.join(ROOT, a.out, "raw_vs_pitch.svg"))
+    svg_plot(rows, sorted({r["psi_reference_wavelength_nm"] for r in rows}), os.path.join(ROOT, a.out, "raw_vs_pitch.svg"))
     print("\n".join(md))
 
 
