@@ -73,8 +73,9 @@ def main():
             ["pointcloud", "--rgb", aif, "--depth", depth, "--out", f"{o}/c.ply", "--stride", v],
             ["metrics", "--ref", aif, "--test", aif, "--data-range", v],
             ["render", "--count", v, "--out", f"{o}/rend"], ["render", "--count", "1", "--timeout-s", v, "--out", f"{o}/rend"],
-            ["reproduce", "sparse", "--limit", v, "--out", f"{o}/rs"],
         ]
+        if v != "0":  # --limit 0 is valid (every item): the whole reproduction, minutes on a clean clone
+            cases.append(["reproduce", "sparse", "--limit", v, "--out", f"{o}/rs"])
     for name in ["notjson.json", "empty.json", "spec.json", "rgb.png", "truncated.png", "huge_header.png", "no_such_file"]:
         p = f"{D}/{name}"
         cases += [

@@ -26,10 +26,14 @@ class Demosaic : public MethodBase {
   simulate::Cfa cfa_ = simulate::Cfa::RGGB;
 };
 
-// Demosaic, then Wiener deconvolution with the PSF at the image's true (median) Psi.
+// Demosaic, then Wiener deconvolution with the PSF at the image's true (median) Psi. The NSR scale
+// was chosen on the natural-image sets natural-uniform-psi8 (thesis-kowa) and -table2, not on Kodak
+// (scripts in the README, "Wiener told Psi").
+constexpr double kWienerNsrScale = 30;
 class WienerPsi : public MethodBase {
  public:
-  explicit WienerPsi(std::string id) : MethodBase(std::move(id), Task::Restore, true, json::object()) {}
+  WienerPsi(std::string id, double nsr_scale)
+      : MethodBase(std::move(id), Task::Restore, true, json{{"nsr_scale", nsr_scale}}), nsr_scale_(nsr_scale) {}
   void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
     cfg_ = c;
     optics_ = &o;
@@ -40,13 +44,14 @@ class WienerPsi : public MethodBase {
     std::vector<simulate::Kernel> psf;
     for (int c = 0; c < 3; ++c) psf.push_back(optics_->channel_psf(c, psi));
     MethodOutput o;
-    o.rgb = wiener_deconvolve(simulate::demosaic(in.raw, cfg_.sensor.cfa), psf, cfg_.sensor.noise.awgn_sigma_dn / 255.0);
+    o.rgb = wiener_deconvolve(simulate::demosaic(in.raw, cfg_.sensor.cfa), psf, cfg_.sensor.noise.awgn_sigma_dn / 255.0, nsr_scale_);
     return o;
   }
 
  private:
   simulate::CameraConfig cfg_;
   const simulate::Optics* optics_ = nullptr;
+  double nsr_scale_ = 1;
 };
 
 class ConstantPsi : public MethodBase {
@@ -71,7 +76,7 @@ void register_baseline_methods(Registry& r) {
   r.add("demosaic", Task::Restore, "OpenCV edge-aware demosaic only (the raw input of Table 2)",
         [](const std::string& id, JsonFields&) { return std::make_unique<Demosaic>(id); });
   r.add("wiener-psi", Task::Restore, "demosaic, then per-channel Wiener deconvolution at the image's median true Psi (told Psi)",
-        [](const std::string& id, JsonFields&) { return std::make_unique<WienerPsi>(id); });
+        [](const std::string& id, JsonFields& o) { return std::make_unique<WienerPsi>(id, o.number("nsr_scale", 0.01, 1e4, kWienerNsrScale)); });
   r.add("constant-psi", Task::Depth, "a constant Psi guess (default: the middle of the camera's range)",
         [](const std::string& id, JsonFields& o) {
           std::optional<double> psi;
