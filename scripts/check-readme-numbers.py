@@ -149,8 +149,12 @@ CHECKS = [
      [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005, 0.0005]),
     (r"thesis-kowa LISTA T = 4 scores ([\d.]+) dB on\s+thesis-table2 images",
      [t2c("kodak-uniform-psi8-table2", "lista-t4-kowa", "psnr_db")], [0.005]),
-    (r"OMP\s+told Ψ ([\d.]+); Wiener told Ψ ([\d.]+) \(below the raw",
-     [t2c("kodak-uniform-psi8-table2", "omp-told-psi", "psnr_db"), t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db")], [0.005, 0.005]),
+    (r"OMP told Ψ ([\d.]+); Wiener told Ψ ([\d.]+) \(\+([\d.]+) dB over the raw; thesis-kowa ([\d.]+), \+([\d.]+)\s",
+     [t2c("kodak-uniform-psi8-table2", "omp-told-psi", "psnr_db"), t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db"),
+      lambda: t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8-table2", "raw-demosaiced", "psnr_db")(),
+      t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db"),
+      lambda: t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8", "raw-demosaiced", "psnr_db")()],
+     [0.005, 0.005, 0.05, 0.005, 0.05]),
 ]
 
 
