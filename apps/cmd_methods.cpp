@@ -83,6 +83,8 @@ methods::MethodOutput run_one(const Args& a, Task task, const char* command, std
   if (m->task() != task)
     throw UsageError(std::string(command) + " --method " + a.method + ": a " + to_string(m->task()) + " method (use `phasebench " +
                      to_string(m->task()) + "`)");
+  if (m->oracle())
+    throw UsageError(std::string(command) + " --method " + a.method + ": an oracle (it reads the ground truth); score it with `phasebench bench`");
   const auto own = m->own_camera();
   cfg = a.camera_given || !own ? simulate::load_camera(a.camera) : *own;
   if (const std::string why = m->unsuitable(cfg); !why.empty())

@@ -235,6 +235,8 @@ std::vector<Case> cases() {
       {"unclear-error", "sparse train on Kodak", "sparse train --images shared:kodak --out {D}/o/dict", 2, {"Kodak"}},
       {"unclear-error", "an image given as a camera", "camera --camera {D}/rgb.png", 2, {"binary"}},
       {"unclear-error", "an image given as a suite", "bench --suite {D}/rgb.png --out {D}/o/b", 2, {"binary"}},
+      {"unclear-error", "an oracle run outside the harness", "restore --method diffraction-ceiling --raw {D}/sim/raw.png --out {D}/o/r.png", 2,
+       {"oracle"}},
       {"unclear-error", "unknown method", "restore --method nope --raw {D}/sim/raw.png --out {D}/o/r.png", 2, {"nope"}},
   };
 }

@@ -1,5 +1,7 @@
 // Statistics, regression checks and the harness end to end (hard suite, external method).
 #include <gtest/gtest.h>
+#include <sstream>
+#include <map>
 
 #include <cmath>
 #include <cstdlib>
@@ -251,6 +253,35 @@ TEST(Harness, HardSuiteAndExternalMethodAreScoredWithoutNan) {
   for (const auto& e : le["entries"])
     if (e["method"] == "external-omp-stride4") scored = e["metrics"]["psnr_db"].value("n", 0) == 3;
   EXPECT_TRUE(scored) << le.dump(1);
+  fs::remove_all(out);
+}
+
+// The diffraction ceiling is an oracle: the harness hands it the truth and it must score above
+// every method of the camera's raw (here the raw input and Wiener told Psi) on every image.
+TEST(Harness, DiffractionCeilingIsAboveTheMethodsOnEveryItem) {
+  const fs::path out = fs::temp_directory_path() / "phasebench_harness_ceiling";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const fs::path src = PHASEBENCH_SOURCE_DIR;
+  write_text_atomic(out / "spec.json", json({{"kind", "uniform"}, {"sources", {"shared:natural"}}, {"psi", {0, 8}}, {"seed", 2}}).dump());
+  json suite = {{"name", "ceiling"},
+                {"datasets", {{{"dir", (out / "data").string()}, {"spec", (out / "spec.json").string()}, {"limit", 4}}}},
+                {"methods", {{{"method", "demosaic"}}, {{"method", "wiener-psi"}}, {{"method", "diffraction-ceiling"}}}},
+                {"timing", {{"warmup", 0}, {"repetitions", 1}}}};
+  const RunSummary s = run_suite(parse_suite(suite), out / "run");
+  EXPECT_EQ(s.items_failed, 0u);
+  std::map<std::string, std::map<std::string, double>> psnr;  // item -> method -> dB
+  std::istringstream rows(read_text_file(out / "run" / "results.jsonl"));
+  for (std::string line; std::getline(rows, line);) {
+    const json r = json::parse(line);
+    if (r.contains("psnr_db") && r["psnr_db"].is_number()) psnr[r["item"]][r["method"]] = r["psnr_db"];
+  }
+  ASSERT_EQ(psnr.size(), 4u);
+  for (const auto& [item, m] : psnr) {
+    ASSERT_EQ(m.size(), 3u) << item;
+    EXPECT_GT(m.at("diffraction-ceiling"), m.at("demosaic") + 1.0) << item;
+    EXPECT_GT(m.at("diffraction-ceiling"), m.at("wiener-psi")) << item;
+  }
   fs::remove_all(out);
 }
 

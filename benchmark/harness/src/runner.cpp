@@ -185,7 +185,8 @@ RunResult run_methods(const Suite& suite, const fs::path& out) {
       e.setup_seconds = seconds_since(t0);
       Progress progress(e.method + " on " + ds, items.size());
       for (std::size_t i = 0; i < items.size(); ++i) {
-        const methods::MethodInput in{raws[i], method->told_psi() ? &truths[i].psi : nullptr, out / "scratch" / ds / e.method / items[i].id};
+        methods::MethodInput in{raws[i], method->told_psi() ? &truths[i].psi : nullptr, out / "scratch" / ds / e.method / items[i].id};
+        if (method->oracle()) in.aif_truth = &truths[i].aif;
         json row = {{"dataset", ds}, {"item", items[i].id}, {"method", e.method}, {"task", to_string(e.task)}};
         try {
           Image output;

@@ -1,10 +1,14 @@
-// Registers demosaic, wiener-psi and constant-psi (methods/baseline).
+// Registers demosaic, wiener-psi, diffraction-ceiling (an oracle) and constant-psi (methods/baseline).
 #include "phasebench/methods/baseline/methods.h"
 
+#include <algorithm>
+#include <memory>
 #include <optional>
 
 #include "phasebench/core/error.h"
 #include "phasebench/methods/baseline/wiener.h"
+#include "phasebench/simulate/imaging.h"
+#include "phasebench/simulate/psi_map.h"
 #include "phasebench/simulate/sensor.h"
 
 namespace phasebench::baseline {
@@ -54,6 +58,39 @@ class WienerPsi : public MethodBase {
   double nsr_scale_ = 1;
 };
 
+// The diffraction ceiling (an oracle): the all-in-focus truth through the same lens with a clear
+// aperture, in focus (Psi = 0), full RGB, no mosaic and no noise. A restoration of this camera's raw
+// cannot be expected above it: it is what the lens's diffraction alone leaves.
+class DiffractionCeiling : public MethodBase {
+ public:
+  explicit DiffractionCeiling(std::string id) : MethodBase(std::move(id), Task::Restore, true, json::object()) {}
+  bool oracle() const override { return true; }
+  json describe() const override {
+    json j = MethodBase::describe();
+    j["oracle"] = "the truth through the clear aperture in focus, noise-free, full RGB";
+    return j;
+  }
+  void prepare(const simulate::CameraConfig& c, const simulate::Optics&) override {
+    simulate::CameraConfig clear = c;
+    clear.name = c.name + "-clear";
+    clear.mask = {};  // no rings: a clear pupil
+    clear_ = std::make_unique<simulate::Optics>(clear);
+    psfs_ = std::make_unique<simulate::PsfCache>(*clear_);
+  }
+  MethodOutput run(const MethodInput& in) override {
+    if (!in.aif_truth) throw Error(id_ + ": an oracle needs the all-in-focus truth (run it in the harness)");
+    const Image& aif = *in.aif_truth;
+    MethodOutput o;
+    o.rgb = simulate::form_coded_image(aif, simulate::constant_psi_map(clear_->config(), aif.width, aif.height, 0.0), *psfs_);
+    for (auto& v : o.rgb.data) v = std::clamp(v, 0.0f, 1.0f);
+    return o;
+  }
+
+ private:
+  std::unique_ptr<simulate::Optics> clear_;
+  std::unique_ptr<simulate::PsfCache> psfs_;
+};
+
 class ConstantPsi : public MethodBase {
  public:
   ConstantPsi(std::string id, std::optional<double> psi)
@@ -77,6 +114,9 @@ void register_baseline_methods(Registry& r) {
         [](const std::string& id, JsonFields&) { return std::make_unique<Demosaic>(id); });
   r.add("wiener-psi", Task::Restore, "demosaic, then per-channel Wiener deconvolution at the image's median true Psi (told Psi)",
         [](const std::string& id, JsonFields& o) { return std::make_unique<WienerPsi>(id, o.number("nsr_scale", 0.01, 1e4, kWienerNsrScale)); });
+  r.add("diffraction-ceiling", Task::Restore,
+        "oracle: the truth through the clear aperture in focus (Psi = 0), noise-free, full RGB; the bound no restoration can pass",
+        [](const std::string& id, JsonFields&) { return std::make_unique<DiffractionCeiling>(id); });
   r.add("constant-psi", Task::Depth, "a constant Psi guess (default: the middle of the camera's range)",
         [](const std::string& id, JsonFields& o) {
           std::optional<double> psi;

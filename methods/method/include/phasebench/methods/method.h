@@ -25,6 +25,7 @@ struct MethodInput {
   const Image& raw;                   // one channel, linear [0, 1], the camera's CFA from (0, 0)
   const Image* psi_truth = nullptr;   // told-Psi methods (reference bounds): the true Psi map
   std::filesystem::path scratch = {};  // a private folder for this call (external methods write here)
+  const Image* aif_truth = nullptr;   // oracles only (oracle() true): the all-in-focus truth, linear RGB
 };
 
 struct MethodOutput {
@@ -40,6 +41,9 @@ class Method {
   virtual std::string id() const = 0;  // unique in a suite, e.g. "omp-blind"
   virtual Task task() const = 0;
   virtual bool told_psi() const { return false; }
+  // An oracle reads the ground truth itself (e.g. the diffraction ceiling): a bound beside the
+  // leaderboard, never a method; only the harness can run it.
+  virtual bool oracle() const { return false; }
   // Options as resolved (defaults filled in), for the leaderboard's provenance.
   virtual nlohmann::json describe() const;
   // Non-empty: why this method cannot read this camera's raws (e.g. a model trained for another
