@@ -87,11 +87,6 @@ void register_applications(CLI::App& app) {
       set_action([a] {
         check_output("pointcloud", "--out", a->out, {".ply"}, {a->rgb, a->depth});
         const Image rgb = read_rgb("pointcloud", a->rgb), z = read_depth("pointcloud", a->depth, rgb);
-        std::size_t kept = 0;  // the vertices write_point_cloud will keep (finite depth within 1 km)
-        for (int y = 0; y < z.height; y += a->stride)
-          for (int x = 0; x < z.width; x += a->stride) kept += std::isfinite(z.at(x, y)) && z.at(x, y) <= 1e3;
-        if (kept == 0)
-          throw UsageError("pointcloud --depth " + a->depth + ": no pixel has a finite depth up to 1 km; the cloud would be empty");
         const std::size_t n = simulate::write_point_cloud(a->out, rgb, z, simulate::load_camera(a->camera), a->stride);
         print_json({{"out", a->out}, {"vertices", n}});
       });

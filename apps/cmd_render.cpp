@@ -25,7 +25,7 @@ void register_render(CLI::App& app) {
   r->add_option("--camera", a->camera, "Camera preset or file (lens, sensor, working range)")->capture_default_str();
   r->add_option("--blender", a->blender, "Blender executable")->capture_default_str();
   r->add_option("--timeout-s", a->timeout, "Per-scene Blender time limit")->capture_default_str();
-  r->add_option("--images", a->images, "Folder of images for posters and textures (default ../shared/data/kodak)");
+  r->add_option("--images", a->images, "Folder of images for posters and textures (default ../shared/data/natural: Kodak is for evaluation only)");
   r->callback([a] {
     set_action([a] {
       int si = 0, sn = 1;

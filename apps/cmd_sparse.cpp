@@ -41,9 +41,8 @@ void register_sparse(CLI::App& app) {
           for (const auto& f : simulate::list_images(simulate::resolve_source(src))) files.push_back(f);
         if (files.empty()) throw UsageError("sparse train --images: no PNG, JPEG or EXR image found");
         // Kodak is the restoration benchmark's evaluation set: a dictionary trained on it has seen the test.
-        const fs::path kodak = fs::weakly_canonical(simulate::shared_data_dir() / "kodak");
         for (const auto& f : files)
-          if (fs::weakly_canonical(f).parent_path() == kodak)
+          if (simulate::is_evaluation_only(f))
             throw UsageError("sparse train --images: " + f.string() + " is a Kodak image; Kodak is for evaluation only (train on shared:natural)");
         if (a->atoms > a->trained_atoms)
           throw UsageError("sparse train --atoms " + std::to_string(a->atoms) + ": more than --trained-atoms " + std::to_string(a->trained_atoms));

@@ -52,18 +52,22 @@ def fcn(model, key):
     return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
 
 
-def sweep(pitch, ref_nm, noise, metric, key="mean"):
+def sweep(pitch, ref_nm, noise, metric, key="mean", index=None):
     def f():
         for r in load("reports/table2-conditions/sweep.json")["rows"]:
             if (r["pixel_pitch_um"], r["psi_reference_wavelength_nm"], r["awgn_sigma_dn"]) == (pitch, ref_nm, noise):
                 v = r[metric][key]
-                return v
+                return v if index is None else v[index]
         raise KeyError(f"sweep row {pitch} um {ref_nm} nm {noise} DN")
     return f
 
 
-def t2c(dataset, method, metric):
-    return lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
+def t2c(dataset, method, metric, ci=None):
+    """reports/table2-conditions' mean of a metric, or with ci=0/1 the ends of its 95 % interval."""
+    def f():
+        m = lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), dataset, method)["metrics"][metric]
+        return m["mean"] if ci is None else m["ci95"][ci]
+    return f
 
 
 # (README fragment with one group per number, [value functions], tolerance per number)
@@ -120,31 +124,31 @@ CHECKS = [
      [fcn("default", "mad_psi_discrete"), fcn("default", "mad_psi_continuous"), fcn("fixed-mask", "mad_psi_discrete"),
       fcn("fixed-mask", "mad_psi_continuous")], [0.005] * 4),
     (r"\| thesis-kowa, 1.25 µm, Ψ at 450 nm, 3 DN \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
-     [sweep(1.25, 450, 3, "psnr_db"), lambda: sweep(1.25, 450, 3, "psnr_db", "ci95")()[0], lambda: sweep(1.25, 450, 3, "psnr_db", "ci95")()[1],
+     [sweep(1.25, 450, 3, "psnr_db"), sweep(1.25, 450, 3, "psnr_db", "ci95", 0), sweep(1.25, 450, 3, "psnr_db", "ci95", 1),
       sweep(1.25, 450, 3, "ssim"), sweep(1.25, 450, 3, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
     (r"1.67 µm \(the Ch. 4 sensor\), Ψ at 450 nm, 3 DN \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
-     [sweep(1.67, 450, 3, "psnr_db"), lambda: sweep(1.67, 450, 3, "psnr_db", "ci95")()[0], lambda: sweep(1.67, 450, 3, "psnr_db", "ci95")()[1],
+     [sweep(1.67, 450, 3, "psnr_db"), sweep(1.67, 450, 3, "psnr_db", "ci95", 0), sweep(1.67, 450, 3, "psnr_db", "ci95", 1),
       sweep(1.67, 450, 3, "ssim"), sweep(1.67, 450, 3, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
     (r"\| 1.25 µm, 450 nm, no noise \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
-     [sweep(1.25, 450, 0, "psnr_db"), lambda: sweep(1.25, 450, 0, "psnr_db", "ci95")()[0], lambda: sweep(1.25, 450, 0, "psnr_db", "ci95")()[1],
+     [sweep(1.25, 450, 0, "psnr_db"), sweep(1.25, 450, 0, "psnr_db", "ci95", 0), sweep(1.25, 450, 0, "psnr_db", "ci95", 1),
       sweep(1.25, 450, 0, "ssim"), sweep(1.25, 450, 0, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
     (r"4.65 µm \(the other Ch. 4 sensor\), 450 nm, 3 DN \| ([\d.]+) \| ([\d.]+) \|",
      [sweep(4.65, 450, 3, "psnr_db"), sweep(4.65, 450, 3, "ssim")], [0.005, 0.0005]),
     (r"blind OMP\s+([\d.]+) \[([\d.]+), ([\d.]+)\] dB / ([\d.]+), a gain of\s+\+([\d.]+) dB",
      [t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db"),
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "omp-blind")["metrics"]["psnr_db"]["ci95"][0],
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "omp-blind")["metrics"]["psnr_db"]["ci95"][1],
+      t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db", ci=0),
+      t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db", ci=1),
       t2c("kodak-uniform-psi8-table2", "omp-blind", "ssim"),
       lambda: t2c("kodak-uniform-psi8-table2", "omp-blind", "psnr_db")() - t2c("kodak-uniform-psi8-table2", "raw-demosaiced", "psnr_db")()],
      [0.005, 0.005, 0.005, 0.0005, 0.005]),
     (r"T = 4 ([\d.]+) \[([\d.]+), ([\d.]+)\] dB / ([\d.]+) and\s+T = 8 ([\d.]+) \[([\d.]+), ([\d.]+)\] dB / ([\d.]+) \(thesis",
      [t2c("kodak-uniform-psi8-table2", "lista-t4-table2", "psnr_db"),
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "lista-t4-table2")["metrics"]["psnr_db"]["ci95"][0],
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "lista-t4-table2")["metrics"]["psnr_db"]["ci95"][1],
+      t2c("kodak-uniform-psi8-table2", "lista-t4-table2", "psnr_db", ci=0),
+      t2c("kodak-uniform-psi8-table2", "lista-t4-table2", "psnr_db", ci=1),
       t2c("kodak-uniform-psi8-table2", "lista-t4-table2", "ssim"),
       t2c("kodak-uniform-psi8-table2", "lista-t8-table2", "psnr_db"),
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "lista-t8-table2")["metrics"]["psnr_db"]["ci95"][0],
-      lambda: lb_entry(load("reports/table2-conditions/leaderboard/leaderboard.json"), "kodak-uniform-psi8-table2", "lista-t8-table2")["metrics"]["psnr_db"]["ci95"][1],
+      t2c("kodak-uniform-psi8-table2", "lista-t8-table2", "psnr_db", ci=0),
+      t2c("kodak-uniform-psi8-table2", "lista-t8-table2", "psnr_db", ci=1),
       t2c("kodak-uniform-psi8-table2", "lista-t8-table2", "ssim")],
      [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005, 0.0005]),
     (r"noise-free, full RGB\) is ([\d.]+) dB / ([\d.]+) on thesis-table2 and ([\d.]+) dB / ([\d.]+) on thesis-kowa",

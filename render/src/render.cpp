@@ -69,7 +69,7 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
           {"samples", p.samples},
           {"objects", p.objects},
           {"threads", opt.threads},
-          {"image_dir", (opt.image_dir.empty() ? simulate::shared_data_dir() / "kodak" : opt.image_dir).string()},
+          {"image_dir", (opt.image_dir.empty() ? simulate::shared_data_dir() / "natural" : opt.image_dir).string()},
           {"camera", {{"focal_length_mm", cam.focal_length_mm}, {"sensor_width_mm", cam.sensor.pixel_pitch_um * 1e-3 * cam.sensor.width_px}}},
           {"near_m", 0.9 * optics.near_limit_m()},
           {"far_m", std::isfinite(far) ? 1.2 * far : 4.0}};

@@ -8,6 +8,7 @@
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
 
 namespace phasebench::simulate {
 
@@ -117,6 +118,8 @@ std::size_t write_point_cloud(const std::filesystem::path& path, const Image& rg
       body.append(reinterpret_cast<const char*>(c), sizeof c);
       ++n;
     }
+  if (n == 0)  // nothing to write is an error, not an empty file
+    throw UsageError("point cloud: no pixel has a finite depth in (0, " + format_number(max_depth_m) + "] m; the cloud would be empty");
   const std::string header = "ply\nformat binary_little_endian 1.0\ncomment phasebench point cloud (camera frame: x right, y down, z forward, metres)\nelement vertex " +
                              std::to_string(n) + "\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
   write_text_atomic(path, header + body);

@@ -37,6 +37,20 @@ fs::path resolve_source(const std::string& s) {
   return s;
 }
 
+bool is_evaluation_only(const fs::path& p) {
+  std::error_code ec;
+  const fs::path kodak = fs::weakly_canonical(shared_data_dir() / "kodak", ec), q = fs::weakly_canonical(p, ec);
+  return std::mismatch(kodak.begin(), kodak.end(), q.begin(), q.end()).first == kodak.end();
+}
+
+void refuse_evaluation_only_sources(const json& manifest, const std::string& what) {
+  if (!manifest.contains("spec") || !manifest["spec"].contains("sources")) return;
+  for (const auto& s : manifest["spec"]["sources"])
+    if (s.is_string() && is_evaluation_only(resolve_source(s.get<std::string>())))
+      throw UsageError(what + ": its source \"" + s.get<std::string>() +
+                       "\" is Kodak, which is for evaluation only (../shared/data/README.md); train on shared:natural");
+}
+
 namespace {
 bool is_image_file(const fs::path& p) {
   std::string e = p.extension().string();

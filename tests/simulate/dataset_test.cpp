@@ -46,6 +46,19 @@ fs::path make_sources() {
   return d;
 }
 std::string slurp(const fs::path& p) { return read_text_file(p); }
+// Mean of raw 16x16 patch i (8-bit), and the mean of clean patch c (3x16x16 float) sampled as an
+// RGGB mosaic: what the raw patch's mean should be without noise.
+double raw_patch_mean(const std::uint8_t* r8, std::size_t i) {
+  double s = 0;
+  for (int k = 0; k < 256; ++k) s += r8[i * 256 + std::size_t(k)] / 255.0;
+  return s / 256;
+}
+double clean_patch_mean_mosaic(const float* cl, int c) {
+  double s = 0;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) s += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
+  return s / 256;
+}
 }  // namespace
 
 TEST(Npy, RoundTripAndTruncationRejected) {
@@ -202,17 +215,8 @@ TEST(Dataset, PatchesHaveTheirShapesLabelsAndMatchTheFullFrameImage) {
   // (blur preserves brightness; quantisation adds at most 1/510).
   const auto* r8 = raw.as<std::uint8_t>();
   const auto* cl = clean.as<float>();
-  auto raw_mean = [&](std::size_t i) {
-    double s = 0;
-    for (int k = 0; k < 256; ++k) s += r8[i * 256 + std::size_t(k)] / 255.0;
-    return s / 256;
-  };
-  auto clean_mean = [&](int c) {
-    double s = 0;
-    for (int y = 0; y < 16; ++y)
-      for (int x = 0; x < 16; ++x) s += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
-    return s / 256;
-  };
+  auto raw_mean = [&](std::size_t i) { return raw_patch_mean(r8, i); };
+  auto clean_mean = [&](int c) { return clean_patch_mean_mosaic(cl, c); };
   for (std::size_t i = 0; i < labels.count(); ++i)
     if (labels.as<std::uint8_t>()[i] == 0) EXPECT_NEAR(raw_mean(i), clean_mean(ci.as<std::int32_t>()[i]), 0.05);
 }
@@ -239,17 +243,8 @@ TEST(Dataset, PatchesArePairedWithTheirOwnCleanPatch) {
   const NpyArray clean = read_npy(out / "patches" / "train_clean.npy"), ci = read_npy(out / "patches" / "train_clean_index.npy");
   const auto* r8 = raw.as<std::uint8_t>();
   const auto* cl = clean.as<float>();
-  auto raw_mean = [&](std::size_t i) {
-    double s = 0;
-    for (int k = 0; k < 256; ++k) s += r8[i * 256 + std::size_t(k)] / 255.0;
-    return s / 256;
-  };
-  auto clean_mean = [&](int c) {
-    double s = 0;
-    for (int y = 0; y < 16; ++y)
-      for (int x = 0; x < 16; ++x) s += cl[((std::size_t(c) * 3 + cfa_colour(Cfa::RGGB, x, y)) * 16 + y) * 16 + x];
-    return s / 256;
-  };
+  auto raw_mean = [&](std::size_t i) { return raw_patch_mean(r8, i); };
+  auto clean_mean = [&](int c) { return clean_patch_mean_mosaic(cl, c); };
   // The ramp's direction inside a patch tells its quarter turn: right half minus left half, bottom
   // minus top.
   auto raw_slope = [&](std::size_t i, bool vertical) {
@@ -319,4 +314,15 @@ TEST(Dataset, HardCasesAllBuild) {
   EXPECT_EQ(beyond["psi"]["clamped_near_pixels"].get<int>(), 96 * 64);
   const Image tiny = read_image(out / "items" / "hard-tiny-1x1" / "raw.png");
   EXPECT_EQ(tiny.width, 1);
+}
+
+// Kodak is for evaluation only: a training loader refuses a set built from it, or from one Kodak file.
+TEST(Dataset, TrainingLoadersRefuseKodakSources) {
+  const auto manifest = [](const std::string& src) { return json{{"spec", {{"sources", {"shared:natural", src}}}}}; };
+  EXPECT_THROW(refuse_evaluation_only_sources(manifest("shared:kodak"), "set"), UsageError);
+  EXPECT_THROW(refuse_evaluation_only_sources(manifest("shared:kodak/kodim05.png"), "set"), UsageError);
+  EXPECT_THROW(refuse_evaluation_only_sources(manifest((shared_data_dir() / "kodak" / ".." / "kodak").string()), "set"), UsageError);
+  EXPECT_NO_THROW(refuse_evaluation_only_sources(manifest("shared:natural/astronaut.png"), "set"));
+  EXPECT_FALSE(is_evaluation_only(shared_data_dir() / "kodak-like-name"));
+  EXPECT_TRUE(is_evaluation_only(shared_data_dir() / "kodak"));
 }

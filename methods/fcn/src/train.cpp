@@ -204,6 +204,7 @@ PatchContexts load_contexts(const fs::path& dir, const std::string& split, std::
   const NpyArray a = read_npy(f);
   if (a.type != NpyType::F32 || a.shape.size() != 4 || a.shape[1] != 3) throw UsageError(f.string() + ": expected float32 [N, 3, S, S]");
   const json m = load_json_file((dir / "manifest.json").string());
+  simulate::refuse_evaluation_only_sources(m, "FCN patches set " + dir.string());
   PatchContexts p;
   p.patch_px = m.at("spec").at("patch_px").get<int>();
   std::int64_t n = a.shape[0];
@@ -361,6 +362,7 @@ ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const Patc
 
 ImageSet load_image_set(const fs::path& dir, const std::string& split) {
   const json m = load_json_file((dir / "manifest.json").string());
+  if (split == "train") simulate::refuse_evaluation_only_sources(m, "FCN images set " + dir.string());
   ImageSet s;
   for (const auto& it : m.at("items")) {
     if (it.at("split").get<std::string>() != split) continue;

@@ -101,6 +101,7 @@ TrainingPairs pairs_from_dataset(const fs::path& dir, const std::string& split, 
   const fs::path mf = dir / "manifest.json";
   if (!fs::exists(mf)) throw UsageError("dataset " + dir.string() + ": not built (no manifest.json)");
   const json m = load_json_file(mf.string());
+  simulate::refuse_evaluation_only_sources(m, "LISTA training set " + dir.string());
   std::vector<std::string> ids;
   for (const std::string s : {"train", "test"})
     if ((split == "all" || split == s) && m.contains("splits") && m["splits"].contains(s))

@@ -23,7 +23,7 @@ struct RenderOptions {
   std::filesystem::path script;  // default: the source tree's scenes/phasebench_scene.py
   double timeout_s = 900;
   int threads = 2;
-  std::filesystem::path image_dir;  // posters and image textures (default ../shared/data/kodak)
+  std::filesystem::path image_dir;  // posters and image textures (default ../shared/data/natural: Kodak is for evaluation only)
 };
 
 // The spec of scene `index` of a preset: family (indoor / outdoor alternate), seed, resolution,

@@ -23,7 +23,8 @@ Image refocus(const Image& rgb_linear, const Image& depth_m, const CameraConfig&
 
 // Binary little-endian PLY of the pixels with finite depth: x right, y down, z forward (metres,
 // camera frame, pinhole at the thin-lens image distance, principal point at the image centre),
-// with 8-bit sRGB colour; `stride` subsamples. Written atomically. Returns the vertex count.
+// with 8-bit sRGB colour; `stride` subsamples. Written atomically. Returns the vertex count; a cloud
+// with no vertex is a UsageError and writes nothing.
 std::size_t write_point_cloud(const std::filesystem::path& path, const Image& rgb_linear, const Image& depth_m,
                               const CameraConfig& camera, int stride = 1, double max_depth_m = 1e3);
 

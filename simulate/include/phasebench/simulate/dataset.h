@@ -91,6 +91,12 @@ struct VerifyReport {
 };
 VerifyReport verify_dataset(const std::filesystem::path& dir);
 
+// Kodak (shared_data_dir()/kodak) is the evaluation set: true for it and anything inside it.
+bool is_evaluation_only(const std::filesystem::path& p);
+// For every training loader: a UsageError naming `what` when a built set's manifest lists a source
+// that is evaluation-only. No model may be trained on the images it is scored on.
+void refuse_evaluation_only_sources(const nlohmann::json& manifest, const std::string& what);
+
 // Image files under a folder (PNG, JPEG, EXR), sorted; a file path is returned as itself.
 std::vector<std::filesystem::path> list_images(const std::filesystem::path& folder_or_file);
 
