@@ -13,6 +13,7 @@ packages=(
   libopenblas0-pthread libblas-dev  # Eigen links libblas.so; at run time the alternative is OpenBLAS
   gnuplot-nox
   blender  # 3.4, Cycles on CPU: procedural RGBD scenes (scenes/, render/)
+  gimp-data mypaint-data-extras  # photographic textures for the renders (GPL-3+ patterns, CC0 papers): reports/render/texture-provenance.json
   chromium  # headless: the report.html test
   valgrind  # callgrind instruction counts: the deterministic regression mode in .ci/run
   libtorch-dev  # LibTorch 1.13 (CPU): LISTA and FCN training

@@ -35,6 +35,7 @@ def main():
             "occupied_psi_bins": psi["occupied_bins"],
             "psi_min": min(h["psi"] for h in hist), "psi_max": max(h["psi"] for h in hist),
             "clamped_fraction": psi["clamped_fraction"], "background_fraction": psi["background_pixels"] / pixels,
+            "layout": m["scene"].get("layout"), "post": m.get("post", {}),
             "psi_histogram": hist})
     if not scenes:
         sys.exit("render-summary: no finished scenes in " + src)
@@ -45,18 +46,26 @@ def main():
                "seconds_build_mean": sum(s["seconds"]["build"] for s in scenes) / len(scenes),
                "seconds_depth_mean": sum(s["seconds"]["render_depth"] for s in scenes) / len(scenes),
                "reach_both_ends": sum(1 for s in scenes if s["psi_min"] <= -3.9 and s["psi_max"] >= 9.9)}
-    notes = {"command": command, "machine": "2-core AMD EPYC VM", "summary": summary, "scenes": scenes}
+    posts = [s["post"] for s in scenes if "textureless_fraction" in s["post"]]
+    if posts:  # the issue-14 measures: texture a blur can be read from, exposure
+        for k in ("textureless_fraction", "clipped_fraction", "black_fraction"):
+            v = [p[k] for p in posts]
+            summary[k + "_mean"], summary[k + "_max"] = sum(v) / len(v), max(v)
+        summary["occupied_psi_bins_mean"] = sum(s["occupied_psi_bins"] for s in scenes) / len(scenes)
+    notes = {"command": command, "machine": os.environ.get("PHASEBENCH_MACHINE", "2-core VM (Debian 12)"), "summary": summary, "scenes": scenes}
     with open(os.path.join(out, "notes.json.tmp"), "w") as f:
         json.dump(notes, f, indent=1)
     os.replace(os.path.join(out, "notes.json.tmp"), os.path.join(out, "notes.json"))
-    lines = ["| scene | family | samples | build s | RGB s | depth s | total s | Psi bins | Psi min..max | clamped % | background % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| scene | family | layout | samples | build s | RGB s | depth s | total s | Psi bins | Psi min..max | clamped % | "
+             "background % | textureless % | clipped % | black % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in scenes:
         t = s["seconds"]
-        lines.append(f"| {s['scene']} | {s['family']} | {s['samples']} | {t['build']:.1f} | {t['render_rgb']:.1f} | "
+        lines.append(f"| {s['scene']} | {s['family']} | {s['layout']} | {s['samples']} | {t['build']:.1f} | {t['render_rgb']:.1f} | "
                      f"{t['render_depth']:.1f} | {t['total_with_io']:.1f} | {s['occupied_psi_bins']} | "
                      f"{s['psi_min']:.1f}..{s['psi_max']:.1f} | {100 * s['clamped_fraction']:.1f} | "
-                     f"{100 * s['background_fraction']:.1f} |")
+                     f"{100 * s['background_fraction']:.1f} | {100 * s['post'].get('textureless_fraction', float('nan')):.1f} | "
+                     f"{100 * s['post'].get('clipped_fraction', float('nan')):.2f} | {100 * s['post'].get('black_fraction', float('nan')):.2f} |")
     with open(os.path.join(out, "scenes.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     dat = os.path.join(out, "psi_histogram.dat")

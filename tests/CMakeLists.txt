@@ -41,5 +41,6 @@ phasebench_test(bench_test SOURCES benchmark/harness_test.cpp benchmark/scoring_
 add_dependencies(bench_test phasebench phasebench_torch instr_kernels)
 target_compile_definitions(bench_test PRIVATE PHASEBENCH_INSTR_KERNELS="$<TARGET_FILE:instr_kernels>")
 phasebench_test(render_test SOURCES render/render_test.cpp LIBS phasebench::render)
+phasebench_test(render_postprocess_test SOURCES render/postprocess_test.cpp LIBS phasebench::render)
 phasebench_test(fcn_test SOURCES methods/fcn_test.cpp LIBS phasebench::fcn phasebench::simulate)
 target_compile_options(fcn_test PRIVATE ${TORCH_CXX_FLAGS_LIST} -Wno-restrict)

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include "phasebench/core/progress.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
+#include "phasebench/render/postprocess.h"
 #include "phasebench/core/shell.h"
 #include "phasebench/simulate/capture.h"
 #include "phasebench/simulate/dataset.h"
@@ -25,13 +27,26 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 RenderPreset render_preset(const std::string& name) {
-  if (name == "quick") return {"quick", 256, 128, 32, 10};
-  // 128 samples: render noise 2.6 DN (8-bit linear) against the sensor's 3 DN (README, render section).
-  if (name == "tauagent") return {"tauagent", 1024, 512, 128, 16};
-  // The FCN's training scenes (methods/fcn): many mid-sized frames rather than a few sharp ones;
-  // render noise is imaged with the scene (it blurs like texture), so 32 samples suffice.
-  if (name == "fcn") return {"fcn", 512, 256, 32, 14};
+  // Samples are few because the frame is denoised with the render's albedo, normal and depth
+  // (render/postprocess.h); the field of view is the "dataset" camera of the README's render section.
+  if (name == "quick") return {"quick", 256, 128, 16, 8, 40.0};
+  if (name == "tauagent") return {"tauagent", 1024, 512, 16, 14, 40.0};
+  // The FCN's training scenes (methods/fcn): many mid-sized frames rather than a few sharp ones.
+  if (name == "fcn") return {"fcn", 512, 256, 16, 12, 40.0};
   throw UsageError("--preset: expected quick, tauagent or fcn, got \"" + name + "\"");
+}
+
+std::vector<fs::path> default_texture_dirs() {
+  std::vector<fs::path> dirs = {simulate::shared_data_dir() / "natural"};
+  // Debian packages with textures under a licence that allows it (scripts/install-deps.sh): the
+  // GIMP patterns of materials (not the sky, water and legacy synthetic ones), MyPaint's papers.
+  for (const char* d : {"Stone", "Wood", "Fabric", "Animal", "Plant", "Paper"})
+    dirs.push_back(fs::path("/usr/share/gimp/2.0/patterns") / d);
+  dirs.push_back("/usr/share/mypaint/backgrounds");
+  std::vector<fs::path> present;
+  for (const auto& d : dirs)
+    if (fs::is_directory(d)) present.push_back(d);
+  return present;
 }
 
 namespace {
@@ -49,9 +64,38 @@ void check_spec(const json& s) {
       throw UsageError(std::string("scene spec.") + k + ": an integer in [1, 8192]");
   if (s.contains("samples") && (!s["samples"].is_number_integer() || s["samples"].get<int>() < 1))
     throw UsageError("scene spec.samples: an integer >= 1");
+  if (s.contains("guide_samples") && (!s["guide_samples"].is_number_integer() || s["guide_samples"].get<int>() < 0))
+    throw UsageError("scene spec.guide_samples: an integer >= 0");
   for (const char* k : {"focal_length_mm", "sensor_width_mm"})
     if (!s["camera"].contains(k) || !s["camera"][k].is_number() || s["camera"][k].get<double>() <= 0)
       throw UsageError(std::string("scene spec.camera.") + k + ": a positive number");
+  if (s.contains("layout")) {
+    const std::vector<std::string> ok = f == "indoor"    ? std::vector<std::string>{"pictures", "bookcase", "kitchen", "window"}
+                                        : f == "outdoor" ? std::vector<std::string>{"garden", "street", "woodland", "yard"}
+                                                         : std::vector<std::string>{};
+    if (!s["layout"].is_string() || std::find(ok.begin(), ok.end(), s["layout"].get<std::string>()) == ok.end())
+      throw UsageError("scene spec.layout: expected one of the " + f + " layouts (indoor: pictures, bookcase, kitchen, window; "
+                       "outdoor: garden, street, woodland, yard)");
+  }
+  if (s.contains("material")) {
+    static const std::vector<std::string> fam = {"wood", "marble", "stone", "brick", "tiles", "concrete", "fabric", "leather", "bark",
+                                                 "foliage", "soil", "grass", "gravel", "painted", "metal", "plastic", "paper", "photo"};
+    if (f != "plane" || !s["material"].is_string() || std::find(fam.begin(), fam.end(), s["material"].get<std::string>()) == fam.end())
+      throw UsageError("scene spec.material: a material family (wood, marble, stone, ...) of family plane");
+  }
+  if (s.contains("exposure") && !(s["exposure"].is_string() && (s["exposure"] == "auto" || s["exposure"] == "none")))
+    throw UsageError("scene spec.exposure: expected \"auto\" or \"none\"");
+  if (s.contains("denoise") && !s["denoise"].is_boolean()) throw UsageError("scene spec.denoise: true or false");
+  if (s.contains("texture_dirs")) {
+    if (!s["texture_dirs"].is_array()) throw UsageError("scene spec.texture_dirs: an array of folders");
+    for (std::size_t i = 0; i < s["texture_dirs"].size(); ++i) {
+      const auto& d = s["texture_dirs"][i];
+      const std::string field = "scene spec.texture_dirs[" + std::to_string(i) + "]";
+      if (!d.is_string() || !fs::is_directory(d.get<std::string>())) throw UsageError(field + ": not a folder");
+      if (simulate::is_evaluation_only(d.get<std::string>()))
+        throw UsageError(field + ": " + d.get<std::string>() + " holds evaluation images (Kodak): never a texture of a render");
+    }
+  }
   if (f == "plane" && !(s.contains("distance_m") && s["distance_m"].is_number() && s["distance_m"].get<double>() > 0))
     throw UsageError("scene spec.distance_m: a positive number (family plane)");
 }
@@ -62,17 +106,37 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
   const simulate::Optics optics(cam);
   const std::uint64_t s = derive_seed(seed, std::uint64_t(index));
   const double far = optics.far_limit_m();
-  return {{"family", index % 2 == 0 ? "indoor" : "outdoor"},
+  json textures = json::array();
+  if (!opt.image_dir.empty()) textures.push_back(opt.image_dir.string());
+  else
+    for (const auto& d : default_texture_dirs()) textures.push_back(d.string());
+  // "dataset" view (README, render section): a p.fov_deg-wide render camera, the scene at real
+  // scale so its depths fill the coded camera's working range; 0 renders through the coded camera.
+  const double fov_deg = opt.physical_view ? 0.0 : p.fov_deg;
+  const double sensor_w_mm = fov_deg > 0 ? 2.0 * cam.focal_length_mm * std::tan(fov_deg * M_PI / 360.0)
+                                           : cam.sensor.pixel_pitch_um * 1e-3 * cam.sensor.width_px;
+  json spec = {{"family", index % 2 == 0 ? "indoor" : "outdoor"},
+          {"view", fov_deg > 0 ? "dataset" : "physical"},
+          {"exposure", "auto"},
+          {"denoise", true},
+          {"texture_dirs", textures},
           {"seed", s % 2147483647},
           {"width", p.width},
           {"height", p.height},
-          {"samples", p.samples},
+          {"samples", opt.samples > 0 ? opt.samples : p.samples},
+          {"guide_samples", opt.guide_samples >= 0 ? opt.guide_samples : p.guide_samples},
           {"objects", p.objects},
           {"threads", opt.threads},
-          {"image_dir", (opt.image_dir.empty() ? simulate::shared_data_dir() / "natural" : opt.image_dir).string()},
-          {"camera", {{"focal_length_mm", cam.focal_length_mm}, {"sensor_width_mm", cam.sensor.pixel_pitch_um * 1e-3 * cam.sensor.width_px}}},
+          // Light-path limits that pay on CPU (measured: README, render section): two diffuse
+          // bounces light a room's corners; one glossy bounce keeps reflections of the scene.
+          {"max_bounces", 3},
+          {"diffuse_bounces", 2},
+          {"glossy_bounces", 1},
+          {"camera", {{"focal_length_mm", cam.focal_length_mm}, {"sensor_width_mm", sensor_w_mm}}},
           {"near_m", 0.9 * optics.near_limit_m()},
           {"far_m", std::isfinite(far) ? 1.2 * far : 4.0}};
+  if (opt.render_seed >= 0) spec["render_seed"] = opt.render_seed % 2147483647;
+  return spec;
 }
 
 json render_scene(const json& spec, const fs::path& dir, const RenderOptions& opt, const simulate::CameraConfig* camera) {
@@ -106,8 +170,12 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
   if (rgb.width != spec["width"].get<int>() || rgb.height != spec["height"].get<int>())
     throw Error("blender rendered " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height) + ", not the spec's size");
   std::size_t background = 0;
-  for (float v : rgb.data)
-    if (!std::isfinite(v) || v < 0) throw Error("rendered RGB holds a negative or non-finite value in " + dir.string());
+  // Cycles may return -1e-9 where a shader's colour arithmetic rounds below zero: that is zero;
+  // anything clearly negative or non-finite is a broken scene.
+  for (float& v : rgb.data) {
+    if (!std::isfinite(v) || v < -1e-4f) throw Error("rendered RGB holds a negative or non-finite value in " + dir.string());
+    v = std::max(v, 0.0f);
+  }
   Image z(zr.width, zr.height, {"Z"});
   for (std::size_t i = 0; i < z.data.size(); ++i) {
     const float d = zr.data[i];
@@ -115,6 +183,25 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
     z.data[i] = d;
     background += d >= 1e9f;
   }
+  // Post-processing with the render's own guides: denoise, expose, measure the texture.
+  json post = {{"denoised", false}};
+  const auto tp = std::chrono::steady_clock::now();
+  if (fs::exists(work / "albedo_render.exr") && fs::exists(work / "normal_render.exr")) {
+    const Image albedo = read_image(work / "albedo_render.exr", ReadOptions{{"R", "G", "B"}});
+    const Image normal = read_image(work / "normal_render.exr", ReadOptions{{"R", "G", "B"}});
+    if (spec.value("denoise", false)) {
+      rgb = denoise_with_guides(rgb, albedo, normal, z);
+      post["denoised"] = true;
+    }
+    post["textureless_fraction"] = textureless_fraction(albedo, z);
+    post["textureless_rule"] = "albedo luma std < 0.004 over 15x15 px, share of pixels with depth < 1e9";
+    write_image(dir / "albedo.exr", albedo, WriteOptions{PixelType::Half});
+  }
+  const Exposure ex = spec.value("exposure", "none") == "auto" ? auto_expose(rgb) : exposure_stats(rgb);
+  post["exposure_scale"] = ex.scale;
+  post["clipped_fraction"] = ex.clipped_fraction;
+  post["black_fraction"] = ex.black_fraction;
+  post["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
   write_image(dir / "rgb.exr", rgb);
   write_image(dir / "depth.exr", z);
   write_image(dir / "preview.png", linear_to_srgb(rgb));
@@ -126,6 +213,7 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
                {"spec", spec},
                {"blender_version", info.value("blender_version", "")},
                {"scene", info},
+               {"post", post},
                {"render_seconds_total", seconds},
                {"intrinsics", {{"focal_length_mm", f_mm}, {"sensor_width_mm", sw_mm}, {"sensor_height_mm", sw_mm * h / w},
                                {"fx_px", f_mm / sw_mm * w}, {"fy_px", f_mm / sw_mm * w}, {"cx_px", 0.5 * w}, {"cy_px", 0.5 * h},
@@ -134,11 +222,41 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
                {"depth", {{"kind", "planar z (Cycles Depth pass)"}, {"units", "m"}, {"background_value", 1e10},
                           {"background_pixels", background},
                           {"edge_rule", "separate 1-sample render with filter width 0.01 px: each pixel holds the depth of the surface at its centre"}}},
-               {"files", {{"rgb.exr", "linear scene-referred RGB"}, {"depth.exr", "Z in metres"}, {"preview.png", "sRGB (Standard)"},
+               {"files", {{"rgb.exr", "linear RGB (denoised and exposed as meta.post says)"}, {"albedo.exr", "albedo of the first surface (half float)"}, {"depth.exr", "Z in metres"}, {"preview.png", "sRGB (Standard)"},
                           {"spec.json", "the scene spec"}, {"log.txt", "Blender's log"}}}};
   if (camera) meta["psi"] = simulate::psi_summary(*camera, simulate::psi_map_from_depth(simulate::Optics(*camera), z));
   write_text_atomic(dir / "meta.json", meta.dump(1) + "\n");
   return meta;
+}
+
+json texture_provenance(const json& texture_dirs) {
+  // Where each folder's images come from and under what terms (README, render section).
+  auto origin = [](const std::string& d) -> json {
+    if (d.find("/gimp/") != std::string::npos)
+      return {{"package", "gimp-data (Debian 12)"}, {"licence", "GPL-3+ (debian/copyright, Files: *)"}};
+    if (d.find("/mypaint/") != std::string::npos)
+      return {{"package", "mypaint-data-extras (Debian 12)"}, {"licence", "CC0-1.0 (backgrounds/ramon, backgrounds/mrmamurk)"}};
+    if (d.find("shared/data/natural") != std::string::npos)
+      return {{"package", "python3-skimage sample data, via ../shared/data/natural"}, {"licence", "CC0 / public domain (../shared/data/README.md)"}};
+    return {{"package", "user-supplied (--images)"}, {"licence", "unknown: record it"}};
+  };
+  json out = json::array();
+  for (const auto& d : texture_dirs) {
+    const std::string dir = d.get<std::string>();
+    json files = json::array();
+    std::error_code ec;
+    for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
+      const std::string ext = e.path().extension().string();
+      if (e.is_regular_file(ec) && (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".pat"))
+        files.push_back(fs::relative(e.path(), dir).generic_string());
+    }
+    std::sort(files.begin(), files.end());
+    json o = origin(dir);
+    o["folder"] = dir;
+    o["files"] = files;
+    out.push_back(o);
+  }
+  return out;
 }
 
 RenderSetReport render_set(const std::string& preset, int count, const fs::path& out, int shard_index, int shard_count,
@@ -188,17 +306,28 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
         all.push_back(e.path());
   }
   std::sort(all.begin(), all.end());
-  json scenes = json::array();
+  json scenes = json::array(), train = json::array();
   for (const auto& f : all) {
     const std::string rel = fs::relative(f, out).generic_string();
     const auto bytes = fs::file_size(f, ec);
     if (ec) continue;  // removed since the scan
     files.push_back({{"path", rel}, {"bytes", bytes}, {"sha256", sha256_file(f)}});
-    if (f.filename() == "meta.json") scenes.push_back(f.parent_path().filename().string());
+    if (f.filename() == "meta.json") {
+      // TAUAgent's split, by scene: 7 of every 10 scene indices train, the rest validate.
+      const std::string id = f.parent_path().filename().string();
+      const auto dash = id.rfind('-');
+      const int index = dash == std::string::npos ? 0 : std::atoi(id.c_str() + dash + 1);
+      (index % 10 < 7 ? train : scenes).push_back(id);
+    }
+  }
+  if (!mine.empty()) {
+    const json spec0 = preset_scene_spec(p, cam, mine.front(), seed, opt);
+    write_text_atomic(out / "texture-provenance.json",
+                      json{{"schema", "phasebench.texture-provenance/1"}, {"sources", texture_provenance(spec0["texture_dirs"])}}.dump(1) + "\n");
   }
   write_text_atomic(out / "manifest.json", json{{"schema", "phasebench.dataset/1"}, {"kind", "render"}, {"preset", preset},
                                                 {"seed", seed}, {"camera", cam.name}, {"count", count},
-                                                {"splits", {{"train", json::array()}, {"test", scenes}}}, {"files", files}}
+                                                {"splits", {{"train", train}, {"test", scenes}}}, {"files", files}}
                                                    .dump(1) + "\n");
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

@@ -37,7 +37,7 @@ TEST(Workflow, LocalSnakemakeRendersAndSimulatesEveryScene) {
   EXPECT_TRUE(v["problems"].empty()) << v.dump();
   EXPECT_GT(v["files_checked"].get<int>(), 8);
   const auto m = nlohmann::json::parse(phasebench::read_text_file(d / "render/manifest.json"));
-  EXPECT_EQ(m["splits"]["test"].size(), 2u);
+  EXPECT_EQ(m["splits"]["train"].size(), 2u);  // scenes 0 and 1: 7 of every 10 indices train
   r = sh(base);  // everything is up to date
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("Nothing to be done"), std::string::npos) << r.out;

@@ -9,6 +9,8 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
+#include "phasebench/render/postprocess.h"
+#include "phasebench/simulate/dataset.h"
 
 namespace phasebench::render {
 namespace {
@@ -126,6 +128,98 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
   json big = base("indoor", 0, 8);
   EXPECT_THROW(render_scene(big, tmp("bad2"), {}), UsageError);
   EXPECT_THROW(render_preset("huge"), UsageError);
+}
+
+}  // namespace
+}  // namespace phasebench::render
+
+namespace phasebench::render {
+namespace {
+
+// The "dataset" render camera of the presets: 40 degrees wide.
+json dataset_camera() { return {{"focal_length_mm", 16.0}, {"sensor_width_mm", 2 * 16.0 * std::tan(20.0 * M_PI / 180.0)}}; }
+
+TEST(Render, TextureFeaturesSpanTheSamePixelsAtTwoDistances) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  // The scale rule (scenes/pb_materials.py): a material built for depth d has its finest albedo
+  // features 4-10 px wide at d, whatever d is. Measured on the albedo pass of a rendered plane.
+  for (const char* material : {"stone", "concrete", "wood"})
+    for (double d : {0.6, 2.0}) {
+      json s = base("plane", 192, 96);
+      s["camera"] = dataset_camera();
+      s["distance_m"] = d;
+      s["material"] = material;
+      s["samples"] = 2;
+      const fs::path dir = tmp(std::string("texture_") + material);
+      render_scene(s, dir, {});
+      const Image albedo = read_image(dir / "albedo.exr", ReadOptions{{"R", "G", "B"}});
+      const double px = correlation_length_px(luma(albedo), 48);
+      EXPECT_GE(px, 1.0) << material << " at " << d << " m";  // a 0.5 autocorrelation lag: about 1/4 of a feature
+      EXPECT_LE(px, 15.0) << material << " at " << d << " m";
+      fs::remove_all(dir);
+    }
+}
+
+TEST(Render, DisplacedSurfaceKeepsDepthWithinItsAmplitude) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  json s = base("plane", 96, 48);
+  s["camera"] = dataset_camera();
+  s["distance_m"] = 1.0;
+  s["displace_m"] = 0.02;  // offsets within +-1 cm along the view axis
+  const fs::path d = tmp("displaced");
+  render_scene(s, d, {});
+  const Image z = read_image(d / "depth.exr", ReadOptions{{"Z"}});
+  float lo = 1e9f, hi = 0;
+  for (float v : z.data) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  EXPECT_GE(lo, 1.0f - 0.0101f);
+  EXPECT_LE(hi, 1.0f + 0.0101f);
+  EXPECT_GT(hi - lo, 0.002f) << "no relief rendered";
+  fs::remove_all(d);
+}
+
+TEST(Render, EveryLayoutRendersHeadlessWithPropsRestingAndTexture) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  const auto cam = simulate::load_camera("thesis-kowa");
+  RenderPreset p = render_preset("quick");
+  p.width = 128;
+  p.height = 64;
+  p.samples = 2;
+  for (const auto& [family, layouts] : {std::pair{std::string("indoor"), std::vector<std::string>{"pictures", "bookcase", "kitchen", "window"}},
+                                        std::pair{std::string("outdoor"), std::vector<std::string>{"garden", "street", "woodland", "yard"}}})
+    for (const auto& layout : layouts) {
+      json s = preset_scene_spec(p, cam, family == "indoor" ? 0 : 1, 3, {});
+      s["layout"] = layout;
+      const fs::path d = tmp("layout_" + layout);
+      const json meta = render_scene(s, d, {}, &cam);
+      EXPECT_EQ(meta["scene"]["layout"], layout);
+      EXPECT_GT(meta["scene"]["props_resting"].get<int>(), 2) << layout;
+      // Every prop touches its support: its lowest point is at the surface (sunk 0.5 mm) under it.
+      EXPECT_GT(meta["scene"]["rest_gap_m"][0].get<double>(), -0.002) << layout;
+      EXPECT_LT(meta["scene"]["rest_gap_m"][1].get<double>(), 0.002) << layout;
+      EXPECT_LT(meta["post"]["textureless_fraction"].get<double>(), 0.3) << layout;
+      EXPECT_GT(meta["psi"]["occupied_bins"].get<int>(), 20) << layout;
+      EXPECT_TRUE(fs::exists(d / "albedo.exr"));
+      fs::remove_all(d);
+    }
+  json bad = preset_scene_spec(p, cam, 0, 3, {});
+  bad["layout"] = "garden";  // an outdoor layout for an indoor scene
+  try {
+    render_scene(bad, tmp("bad_layout"), {});
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("spec.layout"), std::string::npos) << e.what();
+  }
+  bad = preset_scene_spec(p, cam, 0, 3, {});
+  bad["texture_dirs"] = {(simulate::shared_data_dir() / "kodak").string()};
+  try {
+    render_scene(bad, tmp("bad_textures"), {});
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("evaluation"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

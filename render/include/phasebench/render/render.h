@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "phasebench/simulate/camera.h"
 
@@ -15,6 +16,8 @@ namespace phasebench::render {
 struct RenderPreset {
   std::string name;
   int width = 256, height = 128, samples = 16, objects = 12;
+  double fov_deg = 40;  // render camera's horizontal field of view ("dataset" view); 0: the coded camera's own
+  int guide_samples = 0;  // samples of the albedo/normal guide pass (0: guides from the colour render)
 };
 RenderPreset render_preset(const std::string& name);  // "quick", "tauagent" or "fcn"
 
@@ -23,8 +26,16 @@ struct RenderOptions {
   std::filesystem::path script;  // default: the source tree's scenes/phasebench_scene.py
   double timeout_s = 900;
   int threads = 2;
-  std::filesystem::path image_dir;  // posters and image textures (default ../shared/data/natural: Kodak is for evaluation only)
+  std::filesystem::path image_dir;  // photographic textures (default: default_texture_dirs(); Kodak is refused)
+  int samples = 0;                  // > 0: overrides the preset's Cycles samples (a many-sample reference)
+  int guide_samples = -1;           // >= 0: overrides the preset's guide-pass samples
+  long long render_seed = -1;       // >= 0: Cycles' sampling seed, the scene unchanged (noise measurements)
+  bool physical_view = false;       // render through the coded camera itself (its 4.6 deg view), not the preset's fov_deg
 };
+
+// Folders of photographic textures that exist here: ../shared/data/natural (scikit-image, CC0), the
+// GIMP material patterns (gimp-data, GPL-3+) and MyPaint's papers (mypaint-data-extras, CC0).
+std::vector<std::filesystem::path> default_texture_dirs();
 
 // The spec of scene `index` of a preset: family (indoor / outdoor alternate), seed, resolution,
 // samples, the camera's lens and sensor width, and the camera's working range in metres.
@@ -35,6 +46,10 @@ nlohmann::json preset_scene_spec(const RenderPreset& p, const simulate::CameraCo
 // for a missing Blender or a bad spec, Error when Blender fails (the log is kept in dir/log.txt).
 nlohmann::json render_scene(const nlohmann::json& spec, const std::filesystem::path& dir, const RenderOptions& opt,
                             const simulate::CameraConfig* camera = nullptr);
+
+// Package and licence of each texture folder, with its files: written beside a rendered set as
+// texture-provenance.json.
+nlohmann::json texture_provenance(const nlohmann::json& texture_dirs);
 
 struct RenderSetReport {
   int scenes = 0, rendered = 0, skipped = 0;
