@@ -52,6 +52,17 @@ def fcn(model, key):
     return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
 
 
+def render_set(key):
+    return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
+
+
+def render_noise(key, region=None):
+    def f():
+        v = load("reports/render/tauagent24/noise.json")[key]
+        return v if region is None else v[region]
+    return f
+
+
 def sweep(pitch, ref_nm, noise, metric, key="mean", index=None):
     def f():
         for r in load("reports/table2-conditions/sweep.json")["rows"]:
@@ -112,6 +123,16 @@ CHECKS = [
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
      [lbm("render-quick", "fcn-fixed-mask", "mad_psi"), lbm("render-quick-fcn", "fcn-discrete", "mad_psi"), lbm("render-quick-fcn", "fcn", "mad_psi")],
      [0.05] * 3),
+    # The rendered set and its noise (scripts/render-summary.py, scripts/render-noise-report.sh).
+    (r"\*\*([\d.]+) s per frame on average\*\* \(([\d.]+)–([\d.]+) s",
+     [render_set("seconds_total_mean"), render_set("seconds_total_min"), render_set("seconds_total_max")], [0.05] * 3),
+    (r"is \*\*([\d.]+) % on average\*\* \(median [\d.]+ %, max ([\d.]+) %",
+     [lambda: 100 * render_set("textureless_fraction_mean")(), lambda: 100 * render_set("textureless_fraction_max")()], [0.05] * 2),
+    (r"second Cycles seed,\s+([\d.]+) DN over all pixels \(([\d.]+) on textured areas, ([\d.]+) on flat ones, ([\d.]+) on object edges\)",
+     [render_noise("tauagent_vs_second_seed_mean", r) for r in ("all", "textured", "flat", "edges")], [0.05] * 4),
+    (r"reference of the same specs: ([\d.]+) DN per render \(edges\s+([\d.]+)\), bias (-?[\d.]+) DN",
+     [render_noise("quick_vs_second_seed_and_1024_sample_reference_mean", "all"),
+      render_noise("quick_vs_second_seed_and_1024_sample_reference_mean", "edges"), render_noise("bias_dn_mean")], [0.05] * 3),
     # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).
     (r"`phasebench --version` 0\.54–0\.75 s\n→ ([\d.]+) s \(`simulate --help` ([\d.]+) s\)",
      [startup("version"), startup("simulate_help")], [0.015, 0.015]),

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libopenexr-dev libpng-dev libjpeg-dev  # image files (core/src/image_io.cpp)
-  openimageio-tools  # oiiotool for scripts/contact-sheet.sh and scripts/render-noise.sh
+  openimageio-tools  # oiiotool for scripts/contact-sheet.sh
   libopencv-dev
   libeigen3-dev libfftw3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libbenchmark-dev

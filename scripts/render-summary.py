@@ -36,6 +36,7 @@ def main():
             "psi_min": min(h["psi"] for h in hist), "psi_max": max(h["psi"] for h in hist),
             "clamped_fraction": psi["clamped_fraction"], "background_fraction": psi["background_pixels"] / pixels,
             "layout": m["scene"].get("layout"), "post": m.get("post", {}),
+            "scene_scale": m["scene"].get("camera", {}).get("scene_scale"),
             "psi_histogram": hist})
     if not scenes:
         sys.exit("render-summary: no finished scenes in " + src)
@@ -51,6 +52,7 @@ def main():
         for k in ("textureless_fraction", "clipped_fraction", "black_fraction"):
             v = [p[k] for p in posts]
             summary[k + "_mean"], summary[k + "_max"] = sum(v) / len(v), max(v)
+        summary["seconds_post_mean"] = sum(p.get("seconds", 0) for p in posts) / len(posts)
         summary["occupied_psi_bins_mean"] = sum(s["occupied_psi_bins"] for s in scenes) / len(scenes)
     notes = {"command": command, "machine": os.environ.get("PHASEBENCH_MACHINE", "2-core VM (Debian 12)"), "summary": summary, "scenes": scenes}
     with open(os.path.join(out, "notes.json.tmp"), "w") as f:

@@ -155,7 +155,21 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
                           " -b --factory-startup --python " + shell_quote(script.string()) + " -- --spec " +
                           shell_quote((dir / "spec.json").string()) + " --out " + shell_quote(work.string()) + " > " +
                           shell_quote((dir / "log.txt").string()) + " 2>&1";
-  const int rc = std::system(cmd.c_str());
+  // Blender 3.4 occasionally dies with SIGSEGV while updating shaders (seen once in 24 frames, not
+  // reproducible on rerun of the same spec): a crash by a signal is retried, up to 3 attempts; the
+  // scene is the same bytes either way (every draw is seeded). A timeout or an error exit is not.
+  int rc = 0, attempts = 0;
+  for (;;) {
+    ++attempts;
+    rc = std::system(cmd.c_str());
+    const int code = WEXITSTATUS(rc);
+    const bool crashed = rc != 0 && code >= 128 && code != 124 && code != 137;
+    if (!crashed || attempts >= 3) break;
+    spdlog::warn("blender crashed (exit {}) on {}, attempt {} of 3: retrying", code, dir.string(), attempts);
+    fs::rename(dir / "log.txt", dir / ("log-crash" + std::to_string(attempts) + ".txt"));
+    fs::remove_all(work);
+    fs::create_directories(work);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (rc != 0) {
     const int code = WEXITSTATUS(rc);
@@ -215,6 +229,7 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
                {"scene", info},
                {"post", post},
                {"render_seconds_total", seconds},
+               {"blender_attempts", attempts},
                {"intrinsics", {{"focal_length_mm", f_mm}, {"sensor_width_mm", sw_mm}, {"sensor_height_mm", sw_mm * h / w},
                                {"fx_px", f_mm / sw_mm * w}, {"fy_px", f_mm / sw_mm * w}, {"cx_px", 0.5 * w}, {"cy_px", 0.5 * h},
                                {"width_px", w}, {"height_px", h}}},

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
@@ -220,6 +221,34 @@ TEST(Render, EveryLayoutRendersHeadlessWithPropsRestingAndTexture) {
   } catch (const UsageError& e) {
     EXPECT_NE(std::string(e.what()).find("evaluation"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace phasebench::render
+
+namespace phasebench::render {
+namespace {
+
+TEST(Render, ABlenderCrashIsRetriedAndTheSceneComesOutTheSame) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  // A stand-in for Blender that dies by SIGSEGV on its first call, then runs the real one.
+  const fs::path dir = tmp("crash_once");
+  fs::create_directories(dir);
+  const fs::path fake = dir / "blender-crash-once.sh", marker = dir / "crashed";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\nif [ ! -f '" << marker.string() << "' ]; then touch '" << marker.string() << "'; kill -SEGV $$; fi\nexec blender \"$@\"\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  RenderOptions o;
+  o.blender = fake.string();
+  json s = base("plane", 16, 8);
+  s["distance_m"] = 1.25;
+  const json meta = render_scene(s, dir / "scene", o);
+  EXPECT_EQ(meta["blender_attempts"], 2);
+  EXPECT_TRUE(fs::exists(dir / "scene" / "log-crash1.txt"));
+  for (float v : read_image(dir / "scene" / "depth.exr", ReadOptions{{"Z"}}).data) ASSERT_NEAR(v, 1.25, 1e-5);
+  fs::remove_all(dir);
 }
 
 }  // namespace
