@@ -73,6 +73,7 @@ def main():
             ["pointcloud", "--rgb", aif, "--depth", depth, "--out", f"{o}/c.ply", "--stride", v],
             ["metrics", "--ref", aif, "--test", aif, "--data-range", v],
             ["render", "--count", v, "--out", f"{o}/rend"], ["render", "--count", "1", "--timeout-s", v, "--out", f"{o}/rend"],
+            ["render", "--count", "1", "--samples", v, "--out", f"{o}/rend"],
         ]
         if v != "0":  # --limit 0 is valid (every item): the whole reproduction, minutes on a clean clone
             cases.append(["reproduce", "sparse", "--limit", v, "--out", f"{o}/rs"])
@@ -93,7 +94,7 @@ def main():
             ["metrics", "--ref", p, "--test", aif], ["metrics", "--ref", aif, "--test", aif, "--mask", p],
             ["refocus", "--rgb", p, "--depth", depth, "--out", f"{o}/f.exr"], ["refocus", "--rgb", aif, "--depth", p, "--out", f"{o}/f.exr"],
             ["pointcloud", "--rgb", aif, "--depth", p, "--out", f"{o}/c.ply"],
-            ["--config", p, "camera"],
+            ["--config", p, "camera"], ["render-check", "--a", p, "--b", p],
         ]
     seen, failed, exit1 = set(), [], []
     for i, a in enumerate(cases):

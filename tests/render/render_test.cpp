@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
@@ -144,7 +145,8 @@ TEST(Render, TextureFeaturesSpanTheSamePixelsAtTwoDistances) {
   if (!have_blender()) GTEST_SKIP() << "blender not installed";
   // The scale rule (scenes/pb_materials.py): a material built for depth d has its finest albedo
   // features 4-10 px wide at d, whatever d is. Measured on the albedo pass of a rendered plane.
-  for (const char* material : {"stone", "concrete", "wood"})
+  for (const char* material : {"stone", "concrete", "wood"}) {
+    std::vector<double> sizes;
     for (double d : {0.6, 2.0}) {
       json s = base("plane", 192, 96);
       s["camera"] = dataset_camera();
@@ -157,8 +159,34 @@ TEST(Render, TextureFeaturesSpanTheSamePixelsAtTwoDistances) {
       const double px = correlation_length_px(luma(albedo), 48);
       EXPECT_GE(px, 1.0) << material << " at " << d << " m";  // a 0.5 autocorrelation lag: about 1/4 of a feature
       EXPECT_LE(px, 15.0) << material << " at " << d << " m";
+      sizes.push_back(px);
       fs::remove_all(dir);
     }
+    // Without the rule the same material 3.3x farther would show features 3.3x smaller; with it
+    // they stay within the 4-10 px draw (a factor 2.5) and the estimator's spread.
+    EXPECT_LT(std::abs(std::log(sizes[0] / sizes[1])), std::log(3.0)) << material << ": " << sizes[0] << " px vs " << sizes[1] << " px";
+  }
+}
+
+TEST(Render, DatasetAndPhysicalViewsDifferOnlyInTheRenderCamera) {
+  const auto cam = simulate::load_camera("thesis-kowa");
+  const RenderPreset p = render_preset("tauagent");
+  RenderOptions physical;
+  physical.physical_view = true;
+  const json d = preset_scene_spec(p, cam, 3, 7, {}), ph = preset_scene_spec(p, cam, 3, 7, physical);
+  EXPECT_EQ(d["view"], "dataset");
+  EXPECT_EQ(ph["view"], "physical");
+  // dataset: 40 degrees wide; physical: the coded camera's own sensor behind its own lens.
+  EXPECT_NEAR(2 * std::atan(d["camera"]["sensor_width_mm"].get<double>() / (2 * d["camera"]["focal_length_mm"].get<double>())) * 180 / M_PI,
+              40.0, 1e-9);
+  EXPECT_NEAR(ph["camera"]["sensor_width_mm"].get<double>(), cam.sensor.pixel_pitch_um * 1e-3 * cam.sensor.width_px, 1e-12);
+  EXPECT_EQ(ph["camera"]["focal_length_mm"].get<double>(), cam.focal_length_mm);
+  json rest_d = d, rest_ph = ph;
+  for (auto* j : {&rest_d, &rest_ph}) {
+    j->erase("camera");
+    j->erase("view");
+  }
+  EXPECT_EQ(rest_d, rest_ph);  // the same place, seed and working range
 }
 
 TEST(Render, DisplacedSurfaceKeepsDepthWithinItsAmplitude) {
