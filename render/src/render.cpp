@@ -320,6 +320,13 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
       if (e.is_regular_file(ec) && e.path().extension() != ".tmp" && e.path().filename().string().find(".tmp") == std::string::npos)
         all.push_back(e.path());
   }
+  // Where the textures come from, listed in the manifest like every other file of the set.
+  if (!mine.empty()) {
+    const json spec0 = preset_scene_spec(p, cam, mine.front(), seed, opt);
+    write_text_atomic(out / "texture-provenance.json",
+                      json{{"schema", "phasebench.texture-provenance/1"}, {"sources", texture_provenance(spec0["texture_dirs"])}}.dump(1) + "\n");
+  }
+  if (fs::exists(out / "texture-provenance.json")) all.push_back(out / "texture-provenance.json");
   std::sort(all.begin(), all.end());
   json scenes = json::array(), train = json::array();
   for (const auto& f : all) {
@@ -334,11 +341,6 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
       const int index = dash == std::string::npos ? 0 : std::atoi(id.c_str() + dash + 1);
       (index % 10 < 7 ? train : scenes).push_back(id);
     }
-  }
-  if (!mine.empty()) {
-    const json spec0 = preset_scene_spec(p, cam, mine.front(), seed, opt);
-    write_text_atomic(out / "texture-provenance.json",
-                      json{{"schema", "phasebench.texture-provenance/1"}, {"sources", texture_provenance(spec0["texture_dirs"])}}.dump(1) + "\n");
   }
   write_text_atomic(out / "manifest.json", json{{"schema", "phasebench.dataset/1"}, {"kind", "render"}, {"preset", preset},
                                                 {"seed", seed}, {"camera", cam.name}, {"count", count},
