@@ -117,7 +117,7 @@ CHECKS = [
       lbm("kodak-uniform-psi8", "wiener-psi", "psnr_db"), lbm("kodak-uniform-psi8", "wiener-psi", "ssim"),
       lbm("kodak-uniform-psi8", "demosaic", "psnr_db"), lbm("kodak-uniform-psi8", "demosaic", "ssim")],
      [0.05, 0.0005, 0.05, 0.05, 0.0005, 0.05, 0.0005]),
-    (r"Sparse depth reads Ψ to MAD ([\d.]+) on Kodak\nat Ψ = 8 and ([\d.]+) on the planes scenes, but only ([\d.]+) on the rendered scenes \(a constant guess: ([\d.]+)\)",
+    (r"Sparse depth reads Ψ to MAD ([\d.]+) on Kodak\nat Ψ = 8 and ([\d.]+) on the planes scenes, but only ([\d.]+) on the rendered scenes \(a constant guess: ([\d.]+)\)\.",
      [lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
       lbm("render-quick", "sparse-depth", "mad_psi"), lbm("render-quick", "constant-psi", "mad_psi")], [0.05] * 4),
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
