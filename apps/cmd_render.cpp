@@ -36,7 +36,7 @@ void register_render(CLI::App& app) {
                  "physical: the coded camera's own view")->capture_default_str()->check(CLI::IsMember({"dataset", "physical"}));
   r->add_option("--blender", a->blender, "Blender executable")->capture_default_str();
   r->add_option("--timeout-s", a->timeout, "Per-scene Blender time limit")->capture_default_str();
-  r->add_option("--images", a->images, "Folder of photographic textures (default: ../shared/data/natural, the GIMP patterns and MyPaint papers; Kodak is refused)");
+  r->add_option("--images", a->images, "Folder of photographic textures (default: ../shared/data/natural, the GIMP patterns and MyPaint papers; evaluation-only folders are refused)");
   r->callback([a] {
     set_action([a] {
       int si = 0, sn = 1;

@@ -11,7 +11,7 @@ Families follow Infinigen's habit (procedural textures through colour ramps, wit
 marble, stone, brick, tiles, concrete, fabric, leather, bark, foliage, soil, grass, painted, metal,
 plastic, paper; and "photo": an image texture box-projected in object space at view scale with a
 random offset, rotation and hue jitter. Photo sources are given by the spec (never evaluation images;
-the C++ side refuses Kodak) and may be PNG/JPEG or GIMP .pat patterns, read here.
+the C++ side refuses folders that simulate::is_evaluation_only marks) and may be PNG/JPEG or GIMP .pat patterns, read here.
 """
 import colorsys
 import math
@@ -84,7 +84,7 @@ class Materials:
         """The finest feature's size in metres for a surface at planar depth `depth_m`."""
         return self.r.uniform(FEATURE_PX_MIN, FEATURE_PX_MAX) * self.pixel_m_per_m * max(depth_m, 0.05)
 
-    def _new(self, family, depth_m):
+    def _new(self, family):
         self.count += 1
         m = bpy.data.materials.new("%s_%d" % (family, self.count))
         m.use_nodes = True
@@ -168,13 +168,21 @@ class Materials:
                          "feature_px": round(f / (self.pixel_m_per_m * max(depth_m, 0.05)), 2), "feature_m": f})
         return m
 
+    def _surface(self, nt, bsdf, coord, colour_socket, f, rough, bump=None, metallic=0.0):
+        """The common tail of a family: the pixel-scale mottle on its colour, the BSDF, and bump
+        from `bump` = (height socket or "grain" for the mottle's own noise, strength, distance)."""
+        col, grain = self._grain(nt, coord, colour_socket, f)
+        self._finish(nt, bsdf, col.outputs["Color"], rough, metallic)
+        if bump:
+            self._bump(nt, bsdf, grain.outputs["Fac"] if isinstance(bump[0], str) else bump[0], bump[1], bump[2])
+
     def _finish(self, nt, bsdf, colour_socket, rough=(0.4, 0.8), metallic=0.0):
         nt.links.new(colour_socket, bsdf.inputs["Base Color"])
         bsdf.inputs["Roughness"].default_value = self.r.uniform(*rough)
         bsdf.inputs["Metallic"].default_value = metallic
 
     def _wood(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("wood", 0)
+        m, nt, bsdf, coord = self._new("wood")
         c0 = base or self.pal.hsv(self.r.uniform(0.05, 0.11), self.r.uniform(0.4, 0.75), self.r.uniform(0.18, 0.6))
         ring = self.r.uniform(3.0, 8.0) * f  # growth rings a few features apart, grain along one axis
         mp = self._mapping(nt, coord, 1.0 / ring, stretch=(1.0, 1.0, self.r.uniform(0.05, 0.2)))
@@ -185,13 +193,11 @@ class Materials:
         w.inputs["Detail"].default_value = 4.0
         nt.links.new(mp.outputs["Vector"], w.inputs["Vector"])
         ramp = self._ramp(nt, w.outputs["Fac"], [self.pal.near(c0, 0.2), c0, self.pal.near(c0, 0.35)], [0.0, 0.5, 1.0])
-        col, n = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.3, 0.7))
-        self._bump(nt, bsdf, n.outputs["Fac"], 0.15, f * 0.3)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.3, 0.7), ("grain", 0.15, f * 0.3))
         return m
 
     def _marble(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("marble", 0)
+        m, nt, bsdf, coord = self._new("marble")
         c0 = base or self.pal.hsv(self.r.uniform(0, 1), self.r.uniform(0.0, 0.15), self.r.uniform(0.55, 0.8))
         mp = self._mapping(nt, coord, 1.0 / (self.r.uniform(6, 15) * f))
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 10.0, 0.62, distortion=self.r.uniform(1, 4))
@@ -204,13 +210,11 @@ class Materials:
         vein = self.pal.near(c0, 0.2)
         vein = (vein[0] * 0.45, vein[1] * 0.45, vein[2] * 0.45)
         ramp = self._ramp(nt, mix.outputs["Color"], [vein, self.pal.near(c0, 0.1), c0], [0.2, 0.45, 0.8])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.1, 0.35))
-        self._bump(nt, bsdf, gn.outputs["Fac"], 0.05, f * 0.1)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.1, 0.35), ("grain", 0.05, f * 0.1))
         return m
 
     def _stone(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("stone", 0)
+        m, nt, bsdf, coord = self._new("stone")
         c0 = base or self.pal.hsv(self.r.uniform(0.02, 0.15), self.r.uniform(0.05, 0.35), self.r.uniform(0.2, 0.6))
         mp = self._mapping(nt, coord, 1.0 / (self.r.uniform(2, 5) * f))
         v = nt.nodes.new("ShaderNodeTexVoronoi")
@@ -220,13 +224,11 @@ class Materials:
         n = self._noise(nt, mp.outputs["Vector"], 2.0, 10.0, 0.7)
         mix = self._mix(nt, 0.5, v.outputs["Color"], n.outputs["Color"])
         ramp = self._ramp(nt, mix.outputs["Color"], [self.pal.near(c0, 0.4), c0, self.pal.near(c0, 0.3)], [0.25, 0.5, 0.75])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.5, 0.9))
-        self._bump(nt, bsdf, v.outputs["Distance"], 0.4, f * 0.8)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.5, 0.9), (v.outputs["Distance"], 0.4, f * 0.8))
         return m
 
     def _brick(self, f, base, tile=False, **kw):
-        m, nt, bsdf, coord = self._new("tiles" if tile else "brick", 0)
+        m, nt, bsdf, coord = self._new("tiles" if tile else "brick")
         c0 = base or (self.pal.hsv(self.r.uniform(0.0, 0.08), self.r.uniform(0.45, 0.75), self.r.uniform(0.25, 0.55)) if not tile
                       else self.pal.hsv(self.r.uniform(0, 1), self.r.uniform(0.05, 0.5), self.r.uniform(0.4, 0.8)))
         mortar = self.pal.hsv(self.r.uniform(0, 1), 0.05, self.r.uniform(0.45, 0.75))
@@ -244,27 +246,23 @@ class Materials:
         b.inputs["Color2"].default_value = (*self.pal.near(c0, 0.3), 1.0)
         b.inputs["Mortar"].default_value = (*mortar, 1.0)
         nt.links.new(mp.outputs["Vector"], b.inputs["Vector"])
-        col, gn = self._grain(nt, coord, b.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.2, 0.4) if tile else (0.6, 0.9))
-        self._bump(nt, bsdf, b.outputs["Fac"], 0.5, f)
+        self._surface(nt, bsdf, coord, b.outputs["Color"], f, (0.2, 0.4) if tile else (0.6, 0.9), (b.outputs["Fac"], 0.5, f))
         return m
 
     def _tiles(self, f, base, **kw):
         return self._brick(f, base, tile=True)
 
     def _concrete(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("concrete", 0)
+        m, nt, bsdf, coord = self._new("concrete")
         c0 = base or self.pal.hsv(self.r.uniform(0.05, 0.15), self.r.uniform(0.0, 0.12), self.r.uniform(0.3, 0.65))
         mp = self._mapping(nt, coord, 1.0 / (2.0 * f))
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 14.0, 0.75)
         ramp = self._ramp(nt, n.outputs["Fac"], [self.pal.near(c0, 0.35), c0, self.pal.near(c0, 0.25)], [0.3, 0.5, 0.7])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.6, 0.95))
-        self._bump(nt, bsdf, n.outputs["Fac"], 0.3, f * 0.5)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.6, 0.95), (n.outputs["Fac"], 0.3, f * 0.5))
         return m
 
     def _fabric(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("fabric", 0)
+        m, nt, bsdf, coord = self._new("fabric")
         c0 = base or self.pal.hsv(self.r.uniform(0, 1), self.r.uniform(0.2, 0.8), self.r.uniform(0.15, 0.7))
         thread = self.r.uniform(0.6, 1.2) * f
         waves = []
@@ -290,7 +288,7 @@ class Materials:
         return m
 
     def _leather(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("leather", 0)
+        m, nt, bsdf, coord = self._new("leather")
         c0 = base or self.pal.hsv(self.r.uniform(0.0, 0.1), self.r.uniform(0.3, 0.8), self.r.uniform(0.08, 0.4))
         mp = self._mapping(nt, coord, 1.0 / f)
         v = nt.nodes.new("ShaderNodeTexVoronoi")
@@ -305,7 +303,7 @@ class Materials:
         return m
 
     def _bark(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("bark", 0)
+        m, nt, bsdf, coord = self._new("bark")
         c0 = base or self.pal.hsv(self.r.uniform(0.05, 0.1), self.r.uniform(0.2, 0.5), self.r.uniform(0.1, 0.3))
         mp = self._mapping(nt, coord, 1.0 / (2 * f), stretch=(1.0, 1.0, 0.2), rotate=False)
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 10.0, 0.7, distortion=1.5)
@@ -320,20 +318,18 @@ class Materials:
         return m
 
     def _foliage(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("foliage", 0)
+        m, nt, bsdf, coord = self._new("foliage")
         c0 = base or self.pal.hsv(self.r.uniform(0.2, 0.38), self.r.uniform(0.4, 0.8), self.r.uniform(0.12, 0.45))
         mp = self._mapping(nt, coord, 1.0 / (self.r.uniform(1.5, 3) * f))
         v = nt.nodes.new("ShaderNodeTexVoronoi")
         v.inputs["Scale"].default_value = 1.0
         nt.links.new(mp.outputs["Vector"], v.inputs["Vector"])
         ramp = self._ramp(nt, v.outputs["Color"], [self.pal.near(c0, 0.5), c0, self.pal.near(c0, 0.4)], [0.0, 0.5, 1.0])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.4, 0.7))
-        self._bump(nt, bsdf, v.outputs["Distance"], 0.5, f)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.4, 0.7), (v.outputs["Distance"], 0.5, f))
         return m
 
     def _soil(self, f, base, grass=False, gravel=False, **kw):
-        m, nt, bsdf, coord = self._new("grass" if grass else "gravel" if gravel else "soil", 0)
+        m, nt, bsdf, coord = self._new("grass" if grass else "gravel" if gravel else "soil")
         c0 = base or (self.pal.hsv(self.r.uniform(0.2, 0.33), self.r.uniform(0.45, 0.8), self.r.uniform(0.12, 0.4)) if grass
                       else self.pal.hsv(self.r.uniform(0.04, 0.12), self.r.uniform(0.1, 0.5), self.r.uniform(0.12, 0.45)))
         mp = self._mapping(nt, coord, 1.0 / ((self.r.uniform(1.5, 3) if gravel else 1.0) * f))
@@ -343,9 +339,7 @@ class Materials:
         n = self._noise(nt, self._mapping(nt, coord, 1.0 / (12 * f)).outputs["Vector"], 1.0, 8.0, 0.6)
         mix = self._mix(nt, 0.5, v.outputs["Color"], n.outputs["Fac"])
         ramp = self._ramp(nt, mix.outputs["Color"], [self.pal.near(c0, 0.6), c0, self.pal.near(c0, 0.5)], [0.2, 0.5, 0.8])
-        col = self._grain(nt, coord, ramp.outputs["Color"], f)[0]
-        self._finish(nt, bsdf, col.outputs["Color"], (0.7, 1.0))
-        self._bump(nt, bsdf, v.outputs["Distance"], 0.6, 1.5 * f)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.7, 1.0), (v.outputs["Distance"], 0.6, 1.5 * f))
         return m
 
     def _grass(self, f, base, **kw):
@@ -355,7 +349,7 @@ class Materials:
         return self._soil(f, base, gravel=True)
 
     def _painted(self, f, base, worn=None, **kw):
-        m, nt, bsdf, coord = self._new("painted", 0)
+        m, nt, bsdf, coord = self._new("painted")
         c0 = base or self.pal.hsv(self.r.uniform(0, 1), self.r.uniform(0.05, 0.5), self.r.uniform(0.35, 0.8))
         mp = self._mapping(nt, coord, 1.0 / (1.5 * f))
         stipple = self._noise(nt, mp.outputs["Vector"], 1.0, 6.0, 0.7)  # roller stipple
@@ -366,38 +360,33 @@ class Materials:
             wear = self._noise(nt, self._mapping(nt, coord, 1.0 / (15 * f)).outputs["Vector"], 1.0, 10.0, 0.7)
             mask = self._ramp(nt, wear.outputs["Fac"], [(0, 0, 0), (1, 1, 1)], [0.58, 0.64])
             col = self._mix(nt, mask.outputs["Color"], col, under).outputs["Color"]
-        col = self._grain(nt, coord, col, f)[0].outputs["Color"]
-        self._finish(nt, bsdf, col, (0.3, 0.8))
-        self._bump(nt, bsdf, stipple.outputs["Fac"], 0.15, f * 0.2)
+        self._surface(nt, bsdf, coord, col, f, (0.3, 0.8), (stipple.outputs["Fac"], 0.15, f * 0.2))
         return m
 
     def _metal(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("metal", 0)
+        m, nt, bsdf, coord = self._new("metal")
         c0 = base or self.pal.hsv(self.r.uniform(0.05, 0.15), self.r.uniform(0.0, 0.4), self.r.uniform(0.45, 0.8))
         mp = self._mapping(nt, coord, 1.0 / f, stretch=(1.0, 0.05, 1.0))  # brushed along one axis
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 8.0, 0.7)
         smudge = self._noise(nt, self._mapping(nt, coord, 1.0 / (8 * f)).outputs["Vector"], 1.0, 6.0, 0.6)
         mix = self._mix(nt, 0.5, n.outputs["Fac"], smudge.outputs["Fac"])
         ramp = self._ramp(nt, mix.outputs["Color"], [self.pal.near(c0, 0.25), c0, self.pal.near(c0, 0.1)], [0.3, 0.5, 0.7])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.3, 0.55), metallic=1.0)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.3, 0.55), metallic=1.0)
         return m
 
     def _plastic(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("plastic", 0)
+        m, nt, bsdf, coord = self._new("plastic")
         c0 = base or self.pal.hsv(self.r.uniform(0, 1), self.r.uniform(0.4, 0.9), self.r.uniform(0.2, 0.8))
         mp = self._mapping(nt, coord, 1.0 / f)
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 6.0, 0.6)
         spots = self._noise(nt, self._mapping(nt, coord, 1.0 / (6 * f)).outputs["Vector"], 1.0, 3.0, 0.5)
         mix = self._mix(nt, 0.5, n.outputs["Fac"], spots.outputs["Fac"])
         ramp = self._ramp(nt, mix.outputs["Color"], [self.pal.near(c0, 0.15), c0, self.pal.near(c0, 0.1)], [0.3, 0.5, 0.7])
-        col, gn = self._grain(nt, coord, ramp.outputs["Color"], f)
-        self._finish(nt, bsdf, col.outputs["Color"], (0.25, 0.6))
-        self._bump(nt, bsdf, n.outputs["Fac"], 0.05, f * 0.1)
+        self._surface(nt, bsdf, coord, ramp.outputs["Color"], f, (0.25, 0.6), (n.outputs["Fac"], 0.05, f * 0.1))
         return m
 
     def _paper(self, f, base, **kw):
-        m, nt, bsdf, coord = self._new("paper", 0)
+        m, nt, bsdf, coord = self._new("paper")
         c0 = base or self.pal.hsv(self.r.uniform(0.08, 0.15), self.r.uniform(0.02, 0.2), self.r.uniform(0.6, 0.82))
         mp = self._mapping(nt, coord, 1.0 / f)
         n = self._noise(nt, mp.outputs["Vector"], 1.0, 10.0, 0.75)
@@ -409,8 +398,7 @@ class Materials:
         ramp = self._ramp(nt, n.outputs["Fac"], [self.pal.near(c0, 0.2), c0], [0.3, 0.7])
         ink = self._ramp(nt, lines.outputs["Fac"], [(0.35, 0.35, 0.35), (1, 1, 1)], [0.1, 0.4])
         col = self._mix(nt, self.r.uniform(0.0, 0.6), ramp.outputs["Color"], ink.outputs["Color"], "MULTIPLY")
-        col = self._grain(nt, coord, col.outputs["Color"], f)[0]
-        self._finish(nt, bsdf, col.outputs["Color"], (0.7, 0.95))
+        self._surface(nt, bsdf, coord, col.outputs["Color"], f, (0.7, 0.95))
         return m
 
     def _photo(self, f, base, **kw):
@@ -418,7 +406,7 @@ class Materials:
         reference depth (the scale rule in texels), with random offset, rotation and hue jitter."""
         if not self.photos:
             return self._painted(f, base)
-        m, nt, bsdf, coord = self._new("photo", 0)
+        m, nt, bsdf, coord = self._new("photo")
         path = self.r.choice(self.photos)
         if path not in self._images:
             self._images[path] = _load_pat(path) if path.endswith(".pat") else bpy.data.images.load(path)

@@ -33,21 +33,14 @@ class Builder:
         """After the whole scene is built: for every prop, its lowest point minus the support's
         surface under its drop point (a fresh ray cast): about -0.5 mm when it rests, more when
         something moved it off its support."""
-        bpy.context.view_layer.update()
-        dg = bpy.context.evaluated_depsgraph_get()
-        gaps = []
         c = self.cam.location
+        gaps = []
         for support, x, y, names in self.rested:
             x, y = c.x + self.scale * (x - c.x), c.y + self.scale * (y - c.y)  # the drop point after apply_scale
             parts = [bpy.data.objects[n] for n in names if n in bpy.data.objects]
-            if not parts:
-                continue
-            low = min(min((p.evaluated_get(dg).matrix_world @ Vector(c)).z for c in p.evaluated_get(dg).bound_box) for p in parts)
-            inv = support.matrix_world.inverted()
-            hit, loc, _n, _i = support.evaluated_get(dg).ray_cast(inv @ Vector((x, y, 50.0)),
-                                                                   (inv.to_3x3() @ Vector((0, 0, -1))).normalized(), depsgraph=dg)
-            if hit:
-                gaps.append(low - (support.matrix_world @ loc).z)
+            z = self.surface_z(support, x, y) if parts else None
+            if z is not None:
+                gaps.append(min(self.lowest_z(p) for p in parts) - z)
         return gaps
 
     # ------------------------------------------------------------ camera geometry
@@ -172,6 +165,16 @@ class Builder:
         bpy.context.view_layer.objects.active = o
         return self.finish(o, self.mat(family, centre, base), kind, smooth=True)
 
+    def blob(self, kind, centre, radius, stretch_yz, relief, family, at):
+        """A displaced, squashed ico-sphere (rocks, shrubs): `relief` = (strength, noise scale) as
+        fractions of the radius, texture kind, subdivision levels; the material is built for `at`."""
+        bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=radius, location=centre)
+        o = bpy.context.active_object
+        o.scale = (1.0, stretch_yz[0], stretch_yz[1])
+        bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
+        self.displaced(o, radius * relief[0], radius * relief[1], relief[2], subdivide=relief[3])
+        return self.finish(o, self.mat(family, at), kind, smooth=True)
+
     def displaced(self, o, strength, scale, kind="CLOUDS", subdivide=2, coords="LOCAL"):
         """Displacement in the object's own coordinates (LOCAL) so that dropping it onto its support
         afterwards does not change its shape; the ground, which never moves, may use GLOBAL."""
@@ -189,30 +192,21 @@ class Builder:
         return o
 
     # ------------------------------------------------------------ resting on supports
-    def bottom_offset(self, o):
+    def lowest_z(self, o):
+        """The lowest world z of `o` as rendered (modifiers applied)."""
         bpy.context.view_layer.update()
-        dg = bpy.context.evaluated_depsgraph_get()
-        ev = o.evaluated_get(dg)
-        zs = [(ev.matrix_world @ Vector(c)).z for c in ev.bound_box]
-        return o.location.z - min(zs)
+        ev = o.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        return min((ev.matrix_world @ Vector(c)).z for c in ev.bound_box)
 
-    def rest_on(self, o, support, x, y):
-        """Drops `o` at (x, y) onto `support` by a ray cast on its evaluated mesh; False (and the
-        object removed) where the ray misses the support."""
+    def surface_z(self, support, x, y):
+        """Height of `support`'s evaluated surface (displacement included) under (x, y), by a ray
+        cast straight down; None where the ray misses it."""
         bpy.context.view_layer.update()
         dg = bpy.context.evaluated_depsgraph_get()
         inv = support.matrix_world.inverted()
-        origin = inv @ Vector((x, y, 50.0))
-        direction = (inv.to_3x3() @ Vector((0, 0, -1))).normalized()
-        hit, loc, _n, _i = support.evaluated_get(dg).ray_cast(origin, direction, depsgraph=dg)
-        if not hit:
-            bpy.data.objects.remove(o, do_unlink=True)
-            self.info["objects"].pop()
-            return False
-        z = (support.matrix_world @ loc).z
-        o.location = (x, y, z + self.bottom_offset(o) - 0.0005)  # sink 0.5 mm: contact, not a gap
-        self.info["objects"][-1]["depth_m"] = round(self.depth(o.location), 3)
-        return True
+        hit, loc, _n, _i = support.evaluated_get(dg).ray_cast(inv @ Vector((x, y, 50.0)),
+                                                               (inv.to_3x3() @ Vector((0, 0, -1))).normalized(), depsgraph=dg)
+        return (support.matrix_world @ loc).z if hit else None
 
     # ------------------------------------------------------------ props (real sizes, metres)
     def prop(self, kind, x, y, z):
@@ -305,20 +299,11 @@ class Builder:
             parts.append(self.finish(o, self.mat(R.choice(["plastic", "painted", "fabric"]), at), "toy", smooth=True))
         elif kind == "rock":
             s = R.uniform(0.04, 0.35)
-            bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=s, location=at)
-            o = bpy.context.active_object
-            o.scale = (1.0, R.uniform(0.6, 1.3), R.uniform(0.35, 0.8))
-            bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
-            self.displaced(o, s * 0.35, s * 0.6, "VORONOI", subdivide=1)
-            parts.append(self.finish(o, self.mat("stone", at), "rock", smooth=True))
+            parts.append(self.blob("rock", at, s, (R.uniform(0.6, 1.3), R.uniform(0.35, 0.8)), (0.35, 0.6, "VORONOI", 1), "stone", at))
         elif kind == "shrub":
             s = R.uniform(0.15, 0.5)
-            bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=3, radius=s, location=(x, y, z + s * 0.6))
-            o = bpy.context.active_object
-            o.scale = (1.0, R.uniform(0.7, 1.2), R.uniform(0.6, 1.1))
-            bpy.ops.object.transform_apply(location=False, rotation=False, scale=True)
-            self.displaced(o, s * 0.5, s * 0.15, "CLOUDS", subdivide=2)
-            parts.append(self.finish(o, self.mat("foliage", at), "shrub", smooth=True))
+            parts.append(self.blob("shrub", (x, y, z + s * 0.6), s, (R.uniform(0.7, 1.2), R.uniform(0.6, 1.1)), (0.5, 0.15, "CLOUDS", 2),
+                                   "foliage", at))
         elif kind == "tuft":
             blade = self.mat("foliage", at)
             for k in range(R.randint(8, 20)):
@@ -410,20 +395,17 @@ def scatter(b, support, props, count, y_range, z_top, spots):
         x = b.r.uniform(-hw, hw) * 0.95
         if not spots.free(x, y, r * 0.8):
             continue
+        records = len(b.info["objects"])
         parts = b.prop(kind, x, y, z_top)
-        if not parts:
-            continue
-        # Drop the whole prop (all its parts) by the same amount: the lowest part touches the support.
-        lowest = min(parts, key=lambda o: o.location.z - b.bottom_offset(o))
-        z0 = lowest.location.z - b.bottom_offset(lowest)
-        probe = b.cube("probe", (x, y, 0), (0.001, 0.001, 0.001))
-        if not b.rest_on(probe, support, x, y):
+        z = b.surface_z(support, x, y) if parts else None
+        if z is None:  # nothing built, or the support is not under this point
             for o in parts:
                 bpy.data.objects.remove(o, do_unlink=True)
+            del b.info["objects"][records:]
             continue
-        dz = (probe.location.z - b.bottom_offset(probe)) - z0
-        bpy.data.objects.remove(probe, do_unlink=True)
-        b.info["objects"].pop()
+        # Drop the whole prop (all its parts) by the same amount: its lowest point sinks 0.5 mm into
+        # the support (contact, not a gap).
+        dz = z - 0.0005 - min(b.lowest_z(o) for o in parts)
         for o in parts:
             o.location.z += dz
         spots.take(x, y, r * 0.8)

@@ -2,15 +2,18 @@
 
     blender -b --factory-startup --python scenes/phasebench_scene.py -- --spec SPEC.json --out DIR
 
-Writes DIR/rgb_render.exr (linear, scene-referred RGB, float32), DIR/depth_render.exr (planar
-z-depth in metres from a separate one-sample, minimal-filter pass so that edge pixels hold one
-surface's depth; Cycles writes 1e10 for background) and DIR/scene_info.json (what was built).
-The same spec gives the same scene: every random draw comes from random.Random(spec["seed"]).
+Writes DIR/rgb_render.exr (linear, scene-referred RGB, float32), DIR/albedo_render.exr and
+DIR/normal_render.exr (Cycles' denoising guides: albedo and normal of the first surface),
+DIR/depth_render.exr (planar z-depth in metres from a separate one-sample, minimal-filter pass so
+that edge pixels hold one surface's depth; Cycles writes 1e10 for background) and
+DIR/scene_info.json (what was built). The same spec gives the same scene: every random draw comes
+from random.Random(spec["seed"]).
 
-Families: "indoor" (room, tables, boxes, shelves, posters with natural images), "outdoor" (terrain,
-rocks, instanced clutter, buildings, sky), and test scenes "plane" (a fronto-parallel plane at
-spec["distance_m"]), "sphere" (a sphere of spec["radius_m"] at spec["centre_m"]) and "emissive" (an
-emission plane of spec["radiance"] filling the view).
+Families: "indoor" and "outdoor" places (scenes/pb_places.py; layouts pictures, bookcase, kitchen,
+window / garden, street, woodland, yard) with materials at the pixel's scale (scenes/pb_materials.py),
+and test scenes "plane" (a fronto-parallel plane at spec["distance_m"], optionally of a material
+family and with a relief of spec["displace_m"]), "sphere" (a sphere of spec["radius_m"] at
+spec["centre_m"]) and "emissive" (an emission plane of spec["radiance"] filling the view).
 """
 import json
 import math

@@ -93,7 +93,7 @@ void check_spec(const json& s) {
       const std::string field = "scene spec.texture_dirs[" + std::to_string(i) + "]";
       if (!d.is_string() || !fs::is_directory(d.get<std::string>())) throw UsageError(field + ": not a folder");
       if (simulate::is_evaluation_only(d.get<std::string>()))
-        throw UsageError(field + ": " + d.get<std::string>() + " holds evaluation images (Kodak): never a texture of a render");
+        throw UsageError(field + ": " + d.get<std::string>() + " holds evaluation-only images (../shared/data/README.md): never a texture of a render");
     }
   }
   if (f == "plane" && !(s.contains("distance_m") && s["distance_m"].is_number() && s["distance_m"].get<double>() > 0))

@@ -26,7 +26,7 @@ struct RenderOptions {
   std::filesystem::path script;  // default: the source tree's scenes/phasebench_scene.py
   double timeout_s = 900;
   int threads = 2;
-  std::filesystem::path image_dir;  // photographic textures (default: default_texture_dirs(); Kodak is refused)
+  std::filesystem::path image_dir;  // photographic textures (default: default_texture_dirs(); evaluation-only folders are refused)
   int samples = 0;                  // > 0: overrides the preset's Cycles samples (a many-sample reference)
   int guide_samples = -1;           // >= 0: overrides the preset's guide-pass samples
   long long render_seed = -1;       // >= 0: Cycles' sampling seed, the scene unchanged (noise measurements)
