@@ -143,6 +143,7 @@ Canvas make_canvas(const Image& rgb, const PsiMap& map, int pad) {
   cv.bin.resize(std::size_t(cv.w) * cv.h);
   std::vector<int> xs(cv.w);
   for (int x = 0; x < cv.w; ++x) xs[x] = reflect_index(x - pad, rgb.width);
+#pragma omp parallel for schedule(static)
   for (int y = 0; y < cv.h; ++y) {
     const int sy = reflect_index(y - pad, rgb.height);
     for (int x = 0; x < cv.w; ++x) {
@@ -421,8 +422,10 @@ TilePlan plan_tiles(const Canvas& cv, int T, int nbins, const ImagingOptions& op
     for (int b = 0; b < nbins; ++b)
       if (count[std::size_t(b)]) present.push_back({b, count[std::size_t(b)]}), used[std::size_t(b)] = 1;
     // Per transform also ~1 unit of copying, masking and multiply-adds over the spectrum.
+    // Occlusion: per bin 4 forward and 9 inverse transforms, 2 inverses fewer for the back and
+    // the front bin of the tile; one bin: 3 + 3.
     if (!p.overlap_add)
-      p.cost += present.size() == 1 ? 6 * unit : double(present.size()) * 15 * unit;  // 4 forward + 9 inverse + products
+      p.cost += present.size() == 1 ? 6.5 * unit : (double(present.size()) * 13 - 6) * 1.15 * unit;
     else {
       for (const auto& [b, n] : present)
         p.cost += n <= opt.scatter_max_pixels ? 3.0 * n * kernel_area * 0.4 : 4.5 * unit;
@@ -441,7 +444,9 @@ double layers_cost(const std::vector<Rect>& bboxes, const std::vector<int>& radi
   for (std::size_t i = 0; i < bboxes.size(); ++i) {
     const int r = radii[i];
     const Rect w = dilate(bboxes[i], r);
-    c += occl ? 20 * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r)) : 10 * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r));
+    // 10 and 20 transform units, times 1.3: the layers' odd transform sizes run slower per n log n
+    // than the tiles' (measured on the benchmark's real depth maps, 2026-12-16).
+    c += (occl ? 26 : 13) * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r));
   }
   return c;
 }
@@ -450,9 +455,15 @@ struct TileStats {
   long long transforms = 0, scattered = 0;
 };
 
+// y += a x over n doubles. Cloned for AVX2 and chosen at load time (no FMA in the clone: each
+// element is the same multiply and add as in the baseline, so the bytes do not depend on the CPU).
+__attribute__((target_clones("avx2", "default"))) void axpy(double* y, const double* x, double a, int n) {
+  for (int i = 0; i < n; ++i) y[i] += a * x[i];
+}
+
 // acc += x * h over n complex values, written out (std::complex's operator* checks for NaN and
 // does not vectorise).
-void multiply_add(std::complex<float>* acc, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
+__attribute__((target_clones("avx2", "default"))) void multiply_add(std::complex<float>* acc, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
   float* a = reinterpret_cast<float*>(acc);
   const float* p = reinterpret_cast<const float*>(x);
   const float* q = reinterpret_cast<const float*>(h);
@@ -462,7 +473,7 @@ void multiply_add(std::complex<float>* acc, const std::complex<float>* x, const 
     a[2 * i + 1] += xr * hi + xi * hr;
   }
 }
-void multiply(std::complex<float>* out, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
+__attribute__((target_clones("avx2", "default"))) void multiply(std::complex<float>* out, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
   float* a = reinterpret_cast<float*>(out);
   const float* p = reinterpret_cast<const float*>(x);
   const float* q = reinterpret_cast<const float*>(h);
@@ -527,17 +538,13 @@ Block linear_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs,
           const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
           const double v = plane[q];
           if (c == 0) ++st.scattered;
-          for (int dy = -r; dy <= r; ++dy) {
-            const int py = qy + dy;
-            if (py < blk.region.y0 || py >= blk.region.y1) continue;
-            double* srow = spatial.data() + std::size_t(py - blk.region.y0) * rw;
-            const double* krow = kr.v.data() + std::size_t(dy + r) * kr.size + r;
-            for (int dx = -r; dx <= r; ++dx) {
-              const int pxx = qx + dx;
-              if (pxx < blk.region.x0 || pxx >= blk.region.x1) continue;
-              srow[pxx - blk.region.x0] += v * krow[dx];
-            }
-          }
+          // The kernel's rows and columns that land in the block, so the inner loop is branch-free.
+          const int dy0 = std::max(-r, blk.region.y0 - qy), dy1 = std::min(r, blk.region.y1 - 1 - qy);
+          const int dx0 = std::max(-r, blk.region.x0 - qx), dx1 = std::min(r, blk.region.x1 - 1 - qx);
+          if (dx1 < dx0) continue;
+          for (int dy = dy0; dy <= dy1; ++dy)
+            axpy(spatial.data() + std::size_t(qy + dy - blk.region.y0) * rw + (qx + dx0 - blk.region.x0),
+                 kr.v.data() + std::size_t(dy + r) * kr.size + (dx0 + r), v, dx1 - dx0 + 1);
         }
         continue;
       }
@@ -604,23 +611,41 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
     for (int y = 0; y < rh; ++y)
       std::copy_n(ws.real() + std::size_t(y + blk.region.y0 - win.y0) * nx + (blk.region.x0 - win.x0), rw, dst.data() + std::size_t(y) * rw);
   };
+  // What the window holds spares transforms (the window holds every pixel the region reads):
+  //   the back bin present: M_1 + ... + M_b = M_b there, so E_b = h_b * M_b and a_b = 1: out = l_b;
+  //   the front bin present: the cumulative mask is 1 over the window, so E_b = 1 on the region;
+  //   both (one bin): out = h_b * I, one inverse per channel.
   for (std::size_t k = 0; k < present.size(); ++k) {
     const int b = present[k].first;
-    load(px[k], nullptr);
-    ws.forward(kMask);
-    ++st.transforms;
-    const std::complex<float>* mask = ws.spectrum(kMask);
-    for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+    const bool back = k == 0, front = k + 1 == present.size();
+    const std::complex<float>* mask = nullptr;
+    if (!(back && front)) {
+      load(px[k], nullptr);
+      ws.forward(kMask);
+      ++st.transforms;
+      mask = ws.spectrum(kMask);
+      if (!front)
+        for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+    }
     for (int c = 0; c < nc; ++c) {
       const auto spec = psfs.spectrum(b, c, nx, ny);
       load(px[k], cv.plane(c));
       ws.forward(kColour);
       inverse_product(ws.spectrum(kColour), spec->data(), value);
-      inverse_product(mask, spec->data(), ba);
-      inverse_product(cum, spec->data(), bc);
       std::vector<float>& o = blk.value[std::size_t(c)];
+      if (back && front) {
+        o = value;
+        continue;
+      }
+      inverse_product(mask, spec->data(), ba);
+      if (front) {
+        for (std::size_t j = 0; j < value.size(); ++j) o[j] = value[j] + (1.0f - std::clamp(ba[j], 0.0f, 1.0f)) * o[j];
+        continue;
+      }
+      if (!back) inverse_product(cum, spec->data(), bc);
+      const std::vector<float>& e_of = back ? ba : bc;
       for (std::size_t j = 0; j < value.size(); ++j) {
-        const float e = bc[j];
+        const float e = e_of[j];
         if (e > float(opt.min_blurred_alpha)) o[j] = value[j] / e + (1.0f - std::clamp(ba[j] / e, 0.0f, 1.0f)) * o[j];
       }
     }
@@ -650,7 +675,9 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
   if (err) std::rethrow_exception(err);
   // Tiles in batches computed in parallel, then added in tile order (overlap-add blocks overlap):
   // the same bytes whatever the thread count.
-  const int batch = std::max(2, 2 * thread_count());
+  // Larger batches even out the tiles' unequal work between the threads; bounded to ~64 MB of blocks.
+  const double block_bytes = double(plan.tile + 2 * plan.pad) * (plan.tile + 2 * plan.pad) * cv.channels * sizeof(float);
+  const int batch = std::clamp(int((64 << 20) / block_bytes), 2 * thread_count(), 8 * thread_count());
   for (int b0 = 0; b0 < n; b0 += batch) {
     const int m = std::min(batch, n - b0);
     std::vector<Block> blocks(static_cast<std::size_t>(m));
@@ -676,21 +703,24 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
       }
     }
     if (err) std::rethrow_exception(err);
-    for (const Block& blk : blocks) {
-      const Rect& R = blk.region;
-      for (int c = 0; c < cv.channels; ++c) {
-        float* o = out.plane(c);
-        const float* v = blk.value[std::size_t(c)].data();
-        for (int y = R.y0; y < R.y1; ++y) {
-          float* orow = o + std::size_t(y - cv.pad) * W + (R.x0 - cv.pad);
-          const float* vrow = v + std::size_t(y - R.y0) * R.w();
+    // Rows in parallel; within a row the blocks are added in tile order (the same sums, so the
+    // same bytes, at any thread count).
+    int y_lo = cv.h, y_hi = 0;
+    for (const Block& blk : blocks) y_lo = std::min(y_lo, blk.region.y0), y_hi = std::max(y_hi, blk.region.y1);
+#pragma omp parallel for schedule(static)
+    for (int y = y_lo; y < y_hi; ++y)
+      for (const Block& blk : blocks) {
+        const Rect& R = blk.region;
+        if (y < R.y0 || y >= R.y1) continue;
+        for (int c = 0; c < cv.channels; ++c) {
+          float* orow = out.plane(c) + std::size_t(y - cv.pad) * W + (R.x0 - cv.pad);
+          const float* vrow = blk.value[std::size_t(c)].data() + std::size_t(y - R.y0) * R.w();
           if (plan.overlap_add)
             for (int x = 0; x < R.w(); ++x) orow[x] += vrow[x];
           else
             std::copy_n(vrow, R.w(), orow);
         }
       }
-    }
   }
 }
 }  // namespace
@@ -711,14 +741,25 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
   // Bounding boxes of every bin on the canvas.
   const int nb = int(map.histogram.size());
   std::vector<Rect> bbox(nb, Rect{cv.w, cv.h, 0, 0});
-  for (int y = 0; y < cv.h; ++y)
-    for (int x = 0; x < cv.w; ++x) {
-      Rect& r = bbox[cv.bin[std::size_t(y) * cv.w + x]];
-      r.x0 = std::min(r.x0, x);
-      r.y0 = std::min(r.y0, y);
-      r.x1 = std::max(r.x1, x + 1);
-      r.y1 = std::max(r.y1, y + 1);
+#pragma omp parallel
+  {
+    std::vector<Rect> mine(nb, Rect{cv.w, cv.h, 0, 0});
+#pragma omp for schedule(static) nowait
+    for (int y = 0; y < cv.h; ++y)
+      for (int x = 0; x < cv.w; ++x) {
+        Rect& r = mine[cv.bin[std::size_t(y) * cv.w + x]];
+        r.x0 = std::min(r.x0, x);
+        r.y0 = std::min(r.y0, y);
+        r.x1 = std::max(r.x1, x + 1);
+        r.y1 = std::max(r.y1, y + 1);
+      }
+#pragma omp critical
+    for (int b = 0; b < nb; ++b) {  // min and max: the same boxes in any merge order
+      Rect& r = bbox[std::size_t(b)];
+      const Rect& m = mine[std::size_t(b)];
+      r = {std::min(r.x0, m.x0), std::min(r.y0, m.y0), std::max(r.x1, m.x1), std::max(r.y1, m.y1)};
     }
+  }
   struct Layer {
     int bin, radius;
     Rect bbox, region;
@@ -744,10 +785,12 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     std::vector<int> sides;
     if (opt.tile_px > 0) sides = {opt.tile_px};
     else sides = {64, 96, 128, 192, 256, 384, 512, std::max(rgb.width, rgb.height)};
-    for (int T : sides) {
-      TilePlan p = plan_tiles(cv, T, nb, eff);
+    // Every side planned in parallel, the cheapest taken in the list's order (ties: the first).
+    std::vector<TilePlan> plans(sides.size());
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int i = 0; i < int(sides.size()); ++i) plans[std::size_t(i)] = plan_tiles(cv, sides[std::size_t(i)], nb, eff);
+    for (auto& p : plans)
       if (best.cost < 0 || p.cost < best.cost) best = std::move(p);
-    }
   }
   const bool use_tiles = best.cost >= 0 && (opt.algorithm == ImagingAlgorithm::Tiles || best.cost < cost_layers);
   if (use_tiles) {
