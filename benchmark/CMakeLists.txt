@@ -39,7 +39,7 @@ add_executable(instr_kernels instr/instr_kernels.cpp
   ${PB}/core/src/progress.cpp ${PB}/simulate/src/camera.cpp ${PB}/simulate/src/optics.cpp
   ${PB}/metrics/src/image_metrics.cpp ${PB}/methods/sparse/src/omp.cpp ${PB}/methods/lista/src/network.cpp
   ${PB}/core/src/npy.cpp ${PB}/core/src/sha256.cpp ${PB}/core/src/paths.cpp
-  ${PB}/simulate/src/imaging.cpp ${PB}/simulate/src/fft.cpp ${PB}/simulate/src/psi_map.cpp)
+  ${PB}/simulate/src/imaging.cpp ${PB}/simulate/src/psf_basis.cpp ${PB}/simulate/src/fft.cpp ${PB}/simulate/src/psi_map.cpp)
 target_include_directories(instr_kernels PRIVATE ${PB}/core/include ${PB}/simulate/include ${PB}/metrics/include
   ${PB}/methods/sparse/include ${PB}/methods/lista/include)
 target_link_libraries(instr_kernels PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json spdlog::spdlog OpenMP::OpenMP_CXX

@@ -1,5 +1,5 @@
 add_library(phasebench_simulate src/camera.cpp src/optics.cpp src/psfde.cpp
-  src/psi_map.cpp src/fft.cpp src/imaging.cpp src/sensor.cpp src/capture.cpp src/dataset.cpp src/applications.cpp)
+  src/psi_map.cpp src/fft.cpp src/imaging.cpp src/psf_basis.cpp src/sensor.cpp src/capture.cpp src/dataset.cpp src/applications.cpp)
 add_library(phasebench::simulate ALIAS phasebench_simulate)
 target_include_directories(phasebench_simulate PUBLIC include)
 target_link_libraries(phasebench_simulate PUBLIC phasebench::core Eigen3::Eigen

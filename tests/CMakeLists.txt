@@ -19,7 +19,7 @@ phasebench_test(core_test SOURCES core/image_io_test.cpp core/json_fields_test.c
 phasebench_test(metrics_test SOURCES metrics/image_metrics_test.cpp metrics/depth_metrics_test.cpp
   LIBS phasebench::metrics)
 phasebench_test(optics_test SOURCES simulate/camera_test.cpp simulate/optics_test.cpp simulate/psfde_test.cpp
-  simulate/imaging_test.cpp simulate/imaging_reference_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp simulate/applications_test.cpp
+  simulate/imaging_test.cpp simulate/imaging_reference_test.cpp simulate/psf_basis_test.cpp simulate/sensor_test.cpp simulate/dataset_test.cpp simulate/applications_test.cpp
   LIBS phasebench::simulate)
 phasebench_test(cli_test SOURCES apps/cli_test.cpp LIBS phasebench::core)
 phasebench_test(hostile_input_test SOURCES apps/hostile_input_test.cpp LIBS phasebench::core)

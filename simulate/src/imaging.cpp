@@ -94,6 +94,13 @@ std::shared_ptr<const std::vector<std::complex<float>>> PsfCache::spectrum(int b
   return it->second;
 }
 
+const PsfBasis& PsfCache::basis(double tolerance) {
+  std::lock_guard<std::mutex> lock(basis_mu_);
+  auto& b = bases_[tolerance];
+  if (!b) b = std::make_unique<PsfBasis>(*this, tolerance);
+  return *b;
+}
+
 BlurModel parse_blur_model(const std::string& s) {
   if (s == "linear") return BlurModel::Linear;
   if (s == "occlusion") return BlurModel::Occlusion;
@@ -464,9 +471,9 @@ __attribute__((target_clones("avx2", "default"))) void axpy(double* y, const dou
 // acc += x * h over n complex values, written out (std::complex's operator* checks for NaN and
 // does not vectorise).
 __attribute__((target_clones("avx2", "default"))) void multiply_add(std::complex<float>* acc, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
-  float* a = reinterpret_cast<float*>(acc);
-  const float* p = reinterpret_cast<const float*>(x);
-  const float* q = reinterpret_cast<const float*>(h);
+  float* __restrict a = reinterpret_cast<float*>(acc);
+  const float* __restrict p = reinterpret_cast<const float*>(x);
+  const float* __restrict q = reinterpret_cast<const float*>(h);
   for (std::size_t i = 0; i < n; ++i) {
     const float xr = p[2 * i], xi = p[2 * i + 1], hr = q[2 * i], hi = q[2 * i + 1];
     a[2 * i] += xr * hr - xi * hi;
@@ -474,9 +481,9 @@ __attribute__((target_clones("avx2", "default"))) void multiply_add(std::complex
   }
 }
 __attribute__((target_clones("avx2", "default"))) void multiply(std::complex<float>* out, const std::complex<float>* x, const std::complex<float>* h, std::size_t n) {
-  float* a = reinterpret_cast<float*>(out);
-  const float* p = reinterpret_cast<const float*>(x);
-  const float* q = reinterpret_cast<const float*>(h);
+  float* __restrict a = reinterpret_cast<float*>(out);
+  const float* __restrict p = reinterpret_cast<const float*>(x);
+  const float* __restrict q = reinterpret_cast<const float*>(h);
   for (std::size_t i = 0; i < n; ++i) {
     const float xr = p[2 * i], xi = p[2 * i + 1], hr = q[2 * i], hi = q[2 * i + 1];
     a[2 * i] = xr * hr - xi * hi;
@@ -723,11 +730,151 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
       }
   }
 }
+// ---------------------------------------------------------------- low rank
+// The linear model through the PSF basis: out_c = sum_k B_{c,k} * (I_c a_{c,k}(Psi(x))) over the
+// reflect-padded canvas, one transform per component and one inverse per channel. Components in
+// fixed groups of four are transformed in parallel and their partial sums added in group order, so
+// the bytes do not depend on the thread count.
+Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis, bool continuous, ImagingStats& st) {
+  const int pad = basis.radius(), nc = rgb.channels;
+  const Canvas cv = make_canvas(rgb, map, pad);
+  const std::size_t n = std::size_t(cv.w) * cv.h;
+  // Continuous Psi: every canvas pixel's interpolation stencil (4 grid samples and weights).
+  struct Stencil {
+    int i[4];
+    float w[4];
+  };
+  std::vector<Stencil> stencil(continuous ? n : 0);
+  if (continuous) {
+    const CameraConfig& cfg = basis.optics().config();
+    const int nb = cfg.psi_count();
+    std::vector<int> xs(std::size_t(cv.w));
+    for (int x = 0; x < cv.w; ++x) xs[std::size_t(x)] = reflect_index(x - pad, rgb.width);
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < cv.h; ++y) {
+      const int sy = reflect_index(y - pad, rgb.height);
+      for (int x = 0; x < cv.w; ++x) {
+        const double psi = map.psi_continuous[std::size_t(sy) * rgb.width + std::size_t(xs[std::size_t(x)])];
+        const double t = std::clamp((psi - cfg.psi_min) / cfg.psi_step, 0.0, double(nb - 1));
+        const int i = std::max(0, std::min(int(std::floor(t)), nb - 2));
+        const double u = nb > 1 ? t - i : 0.0;
+        // Catmull-Rom (PsfBasis::coefficients_at); a missing end sample is 2 p_end - p_next, folded in.
+        double w[4] = {u * ((2 - u) * u - 1) / 2, (u * u * (3 * u - 5) + 2) / 2, u * ((4 - 3 * u) * u + 1) / 2, u * u * (u - 1) / 2};
+        int idx[4] = {i - 1, i, i + 1, i + 2};
+        if (nb == 1) w[0] = w[2] = w[3] = 0, w[1] = 1, idx[0] = idx[2] = idx[3] = 0;
+        if (idx[0] < 0) w[1] += 2 * w[0], w[2] -= w[0], w[0] = 0, idx[0] = i;
+        if (idx[3] >= nb) w[2] += 2 * w[3], w[1] -= w[3], w[3] = 0, idx[3] = std::min(i + 1, nb - 1);
+        Stencil& s = stencil[std::size_t(y) * cv.w + x];
+        for (int j = 0; j < 4; ++j) s.i[j] = std::min(idx[j], nb - 1), s.w[j] = float(w[j]);
+      }
+    }
+  }
+  const int nx = fft_size(cv.w), ny = fft_size(cv.h);
+  constexpr int kGroup = 4;
+  struct Task {
+    int c, k0, k1;
+  };
+  std::vector<Task> tasks;
+  for (int c = 0; c < nc; ++c)
+    for (int k0 = 0; k0 < basis.rank(c); k0 += kGroup) tasks.push_back({c, k0, std::min(basis.rank(c), k0 + kGroup)});
+  const std::size_t ns = std::size_t(nx / 2 + 1) * ny;
+  std::vector<std::vector<std::complex<float>>> partial(tasks.size());
+  std::exception_ptr err;
+#pragma omp parallel
+  {
+    std::unique_ptr<FftWorkspace> ws;
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < int(tasks.size()); ++t) {
+      try {
+        if (!ws) ws = std::make_unique<FftWorkspace>(nx, ny);
+        const Task& T = tasks[std::size_t(t)];
+        const float* plane = cv.plane(T.c);
+        auto& acc = partial[std::size_t(t)];
+        acc.assign(ns, std::complex<float>(0, 0));
+        float* re = ws->real();
+        std::fill(re, re + ws->real_size(), 0.0f);
+        std::vector<float> table(std::size_t(basis.optics().config().psi_count()));
+        for (int k = T.k0; k < T.k1; ++k) {
+          for (std::size_t b = 0; b < table.size(); ++b) table[b] = float(basis.coefficients(T.c, int(b))[k]);
+          // The image weighted by component k's coefficient at each pixel's Psi.
+          for (int y = 0; y < cv.h; ++y) {
+            float* row = re + std::size_t(y) * nx;
+            const std::size_t o = std::size_t(y) * cv.w;
+            if (continuous)
+              for (int x = 0; x < cv.w; ++x) {
+                const Stencil& s = stencil[o + x];
+                double a = 0;
+                for (int j = 0; j < 4; ++j) a += double(s.w[j]) * basis.coefficients(T.c, s.i[j])[k];
+                row[x] = float(a * plane[o + x]);
+              }
+            else
+              for (int x = 0; x < cv.w; ++x) row[x] = table[std::size_t(cv.bin[o + x])] * plane[o + x];
+          }
+          ws->forward(0);
+          multiply_add(acc.data(), ws->spectrum(0), basis.spectrum(T.c, k, nx, ny)->data(), ns);
+        }
+      } catch (...) {
+#pragma omp critical
+        err = std::current_exception();
+      }
+    }
+  }
+  if (err) std::rethrow_exception(err);
+  Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < nc; ++c) {
+    try {
+      FftWorkspace ws(nx, ny);
+      std::complex<float>* acc = ws.spectrum(1);
+      std::fill(acc, acc + ns, std::complex<float>(0, 0));
+      for (std::size_t t = 0; t < tasks.size(); ++t)  // group order: deterministic
+        if (tasks[t].c == c)
+          for (std::size_t i = 0; i < ns; ++i) acc[i] += partial[t][i];
+      ws.inverse(1);
+      float* o = out.plane(c);
+      // The frame lies `pad` inside the canvas: transform index = canvas position, no wrap reaches it.
+      for (int y = 0; y < rgb.height; ++y)
+        std::copy_n(ws.real() + std::size_t(y + pad) * nx + pad, rgb.width, o + std::size_t(y) * rgb.width);
+    } catch (...) {
+#pragma omp critical
+      err = std::current_exception();
+    }
+  }
+  if (err) std::rethrow_exception(err);
+  st.algorithm = "lowrank";
+  st.tile_transforms = 0;
+  for (const Task& T : tasks) st.tile_transforms += T.k1 - T.k0;
+  for (int c = 0; c < nc; ++c) {
+    st.lowrank_components += basis.rank(c);
+    st.lowrank_bound = std::max(st.lowrank_bound, continuous ? basis.continuous_error(c) : basis.bound(c));
+  }
+  return out;
+}
 }  // namespace
 
 Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, const ImagingOptions& opt,
                        ImagingStats* stats) {
   check_inputs(rgb, map, psfs.optics());
+  if (opt.continuous_psi && !(opt.lowrank_tolerance > 0))
+    throw UsageError("coded image: continuous Psi needs the low-rank PSF basis (a tolerance > 0)");
+  if (opt.lowrank_tolerance > 0) {
+    if (opt.model != BlurModel::Linear)
+      throw UsageError("coded image: the low-rank PSF basis serves the linear model only");
+    if (map.psi_continuous.size() != map.bin.size() && opt.continuous_psi)
+      throw UsageError("coded image: the Psi map has no continuous Psi");
+    const auto t0 = Clock::now();
+    const PsfBasis& basis = psfs.basis(opt.lowrank_tolerance);
+    const double psf_s = since(t0);
+    const auto t1 = Clock::now();
+    ImagingStats st;
+    Image out = lowrank_linear(rgb, map, basis, opt.continuous_psi, st);
+    st.occupied_bins = int(map.occupied_bins().size());
+    st.pad_px = basis.radius();
+    st.psf_seconds = psf_s;
+    st.blur_seconds = since(t1);
+    if (stats) *stats = st;
+    return out;
+  }
   if (rgb.channels > FftWorkspace::kSlots - 4) throw UsageError("coded image: too many channels");
   const auto t0 = Clock::now();
   const std::vector<int> bins = map.occupied_bins();

@@ -21,7 +21,10 @@
 //           inverse transform per channel and tile), bins with a handful of pixels in a tile are
 //           scattered directly, and the kernels' spectra at the tile size are computed once per bin
 //           and kept in the PSF cache: cost that follows what each tile holds, for real depth maps
-//           whose bins each span the whole frame.
+//           whose bins each span the whole frame;
+//   lowrank (linear model, asked for by ImagingOptions::lowrank_tolerance) the PSF family as K
+//           components per channel, each convolved over the whole frame with the image weighted by
+//           its per-pixel coefficient: cost independent of the bins, and continuous Psi.
 // Borders are reflective (reflect-101 padding by the largest kernel radius); convolution is
 // linear, never circular, where it is read. Work runs in parallel and is combined in a fixed order,
 // so the output does not depend on the thread count.
@@ -35,6 +38,7 @@
 
 #include "phasebench/core/image.h"
 #include "phasebench/simulate/optics.h"
+#include "phasebench/simulate/psf_basis.h"
 #include "phasebench/simulate/psi_map.h"
 
 namespace phasebench::simulate {
@@ -51,8 +55,12 @@ class PsfCache {
   std::size_t size() const;
   // The r2c spectrum (ny x (nx/2+1)) of channel c's kernel of `bin`, centred at the origin.
   std::shared_ptr<const std::vector<std::complex<float>>> spectrum(int bin, int channel, int nx, int ny);
+  // The low-rank basis of the whole Psi grid's kernels at this tolerance (psf_basis.h), built on first use.
+  const PsfBasis& basis(double tolerance);
 
  private:
+  std::mutex basis_mu_;
+  std::map<double, std::unique_ptr<PsfBasis>> bases_;
   const Optics& optics_;
   mutable std::mutex mu_;
   std::map<int, std::unique_ptr<std::vector<Kernel>>> cache_;
@@ -76,11 +84,20 @@ struct ImagingOptions {
   int direct_max_kernel_px = 7;
   // Occlusion model: where the blurred cumulative alpha E_k is below this, layer k is absent.
   double min_blurred_alpha = 1e-6;
+  // Linear model through the low-rank PSF basis (psf_basis.h): 0 images with the exact kernel of
+  // every bin; > 0 bounds every bin's kernel error in L1, so |out - exact| <= tolerance * max|I|.
+  // Cost: per channel K full-frame transforms and one inverse, whatever the depth map holds.
+  double lowrank_tolerance = 0;
+  // Low-rank only: each pixel imaged at its unquantised Psi (PsiMap::psi_continuous), the basis's
+  // coefficients interpolated; error bound PsfBasis::continuous_error().
+  bool continuous_psi = false;
 };
 
 struct ImagingStats {
   int occupied_bins = 0, fft_layers = 0, direct_layers = 0, pad_px = 0;
-  std::string algorithm;       // "layers" or "tiles"
+  std::string algorithm;       // "layers", "tiles" or "lowrank"
+  int lowrank_components = 0;  // lowrank: the basis's rank summed over the channels
+  double lowrank_bound = 0;    // lowrank: the largest kernel L1 error over the channels (continuous: its sampled bound)
   int tile_px = 0, tiles = 0;  // tiles: their side and count
   long long tile_transforms = 0, scattered_pixels = 0;  // tiles: forward transforms of layer windows; pixels scattered directly
   double psf_seconds = 0, blur_seconds = 0;
