@@ -19,7 +19,8 @@ void register_simulate(CLI::App& app) {
     std::string camera = "thesis-kowa", rgb, depth, psi_map, out, model = "occlusion", invalid = "error";
     std::optional<double> psi;
     double background_m = 1e9;
-    bool no_noise = false, raw_exr = false;
+    bool no_noise = false, raw_exr = false, continuous_psi = false;
+    double psf_tolerance = 0;
   };
   auto a = std::make_shared<A>();
   auto* c = app.add_subcommand("simulate", "Image an all-in-focus RGB + depth (or Psi) through the coded camera: raw mosaic, coded RGB, truth");
@@ -39,6 +40,11 @@ void register_simulate(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--background-m", a->background_m, "Depths at or beyond this are background (Blender writes 1e10)")
       ->capture_default_str();
+  c->add_option("--psf-basis-tolerance", a->psf_tolerance,
+                 "Linear model through the low-rank PSF basis: the bound on every bin's kernel error (L1), e.g. 1e-4; 0 = exact kernels")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  c->add_flag("--continuous-psi", a->continuous_psi, "With the basis: image every pixel at its unquantised Psi (no 0.1 steps)");
   c->add_flag("--no-noise", a->no_noise, "Clip and quantise only");
   c->add_flag("--raw-exr", a->raw_exr, "Also write raw.exr (float mosaic)");
   c->callback([a] {
@@ -83,6 +89,12 @@ void register_simulate(CLI::App& app) {
                      100 * map.clamped_fraction(), cfg.psi_min, cfg.psi_max);
       CaptureOptions co;
       co.imaging.model = parse_blur_model(a->model);
+      co.imaging.lowrank_tolerance = a->psf_tolerance;
+      co.imaging.continuous_psi = a->continuous_psi;
+      if (a->psf_tolerance > 0 && co.imaging.model != BlurModel::Linear)
+        throw UsageError("--psf-basis-tolerance: the low-rank PSF basis serves the linear model only (add --model linear)");
+      if (a->continuous_psi && !(a->psf_tolerance > 0))
+        throw UsageError("--continuous-psi needs --psf-basis-tolerance > 0 (e.g. 1e-4)");
       co.noise = !a->no_noise;
       co.raw_exr = a->raw_exr;
       PsfCache psfs(optics);

@@ -85,6 +85,14 @@ int main(int argc, char** argv) {
         o.tile_px = 64;
         check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
       }
+      // The low-rank path (basis of the whole Psi grid, then quantised and continuous Psi).
+      for (bool continuous : {false, true}) {
+        simulate::ImagingOptions o;
+        o.model = simulate::BlurModel::Linear;
+        o.lowrank_tolerance = 1e-4;
+        o.continuous_psi = continuous;
+        check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
+      }
     } else {
       std::cerr << "instr_kernels: unknown workload " << w << "\n";
       return 2;

@@ -67,21 +67,27 @@ const Scene& scene() {
   static Scene s;
   return s;
 }
-// Real depth maps: two 1024x512 Blender scenes (benchmark/data/render-*-depth.exr, rendered by
-// `phasebench render --preset tauagent`), thesis-kowa, the Kodak texture: 51-52 occupied Psi bins.
-// Scene 2 is the outdoor map with a 3 % per-pixel depth jitter (surface relief below a pixel's
-// footprint, as on displaced or textured surfaces): its bins are scattered over the whole frame, the
-// case where one transform per bin over the frame is the plain approach's cost.
+// Real depth maps, 1024x512 Blender scenes (benchmark/data/*-depth.exr, rendered by
+// `phasebench render --preset tauagent`), thesis-kowa, the Kodak texture: 0 and 1 the earlier
+// object-over-backdrop scenes (51-52 occupied Psi bins); 3 and 4 the furnished places of issue 14
+// (a yard with displaced ground, 136 bins; a kitchen, 93 bins). Scene 2 is the outdoor map 0 with a
+// 3 % per-pixel depth jitter (surface relief below a pixel's footprint): its bins are scattered over
+// the whole frame, the case where one transform per bin over the frame is the plain approach's cost.
+std::string scene_name(int which) {
+  static const char* n[5] = {"outdoor", "indoor", "outdoor jittered", "yard (place)", "kitchen (place)"};
+  return n[which];
+}
 struct RealScene {
   Image rgb;
   PsiMap map;
 };
 const RealScene& real_scene(int which) {
-  static RealScene s[3];
-  static std::once_flag once[3];
+  static RealScene s[5];
+  static std::once_flag once[5];
   std::call_once(once[which], [which] {
+    static const char* names[5] = {"render-outdoor", "render-indoor", "render-outdoor", "place-yard", "place-kitchen"};
     const std::filesystem::path f = std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "benchmark" / "data" /
-                                    (which == 1 ? "render-indoor-depth.exr" : "render-outdoor-depth.exr");
+                                    (std::string(names[which]) + "-depth.exr");
     Image z = read_scalar_map(f, {"Z", "R"});
     if (which == 2) {
       Rng rng(5);
@@ -111,13 +117,34 @@ static void BM_RealDepth(benchmark::State& st) {
   st.counters["bins"] = stats.occupied_bins;
   st.counters["tile_px"] = stats.tile_px;
   st.counters["transforms"] = double(stats.tile_transforms);
-  st.SetLabel(to_string(opt.model) + ", " + stats.algorithm + (st.range(3) == 1 ? ", indoor" : st.range(3) == 2 ? ", outdoor jittered" : ", outdoor"));
+  st.SetLabel(to_string(opt.model) + ", " + stats.algorithm + ", " + scene_name(int(st.range(3))));
 }
-BENCHMARK(BM_RealDepth)->ArgsProduct({{0, 1}, {0, 1, 2}, {1, 2}, {0, 1, 2}})->ArgNames({"occlusion", "algorithm", "threads", "scene"})
+BENCHMARK(BM_RealDepth)->ArgsProduct({{0, 1}, {0, 1, 2}, {1, 2}, {0, 1, 2, 3, 4}})->ArgNames({"occlusion", "algorithm", "threads", "scene"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
 
+// The linear model through the low-rank PSF basis (psf_basis.h): tolerance 10^-digits on every
+// bin's kernel (L1), quantised or continuous Psi, on the same real depth maps. The basis and its
+// spectra are built by the first call, outside the timing (once per camera and image size in a build).
+static void BM_RealDepthLowRank(benchmark::State& st) {
+  set_thread_count(int(st.range(2)));
+  const RealScene& sc = real_scene(int(st.range(3)));
+  static PsfCache psfs(optics());  // the basis is built once for all cases
+  ImagingOptions opt;
+  opt.model = BlurModel::Linear;
+  opt.lowrank_tolerance = std::pow(10.0, -double(st.range(0)));
+  opt.continuous_psi = st.range(1) != 0;
+  ImagingStats stats;
+  form_coded_image(sc.rgb, sc.map, psfs, opt, &stats);
+  for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(sc.rgb, sc.map, psfs, opt, &stats));
+  st.counters["components"] = stats.lowrank_components;
+  st.counters["bound"] = stats.lowrank_bound;
+  st.SetLabel(std::string(opt.continuous_psi ? "continuous" : "bins") + ", " + scene_name(int(st.range(3))));
+}
+BENCHMARK(BM_RealDepthLowRank)->ArgsProduct({{3, 4, 5}, {0, 1}, {1, 2}, {0, 1, 2, 3, 4}})
+    ->ArgNames({"tolerance_digits", "continuous", "threads", "scene"})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
+
 // Time against image size (0.25-4 MP): the outdoor depth map and texture resampled (nearest) to the
-// size, linear and occlusion, 2 threads, automatic algorithm.
+// size; model 0 linear, 1 occlusion (automatic algorithm), 2 linear through the low-rank basis (1e-4); 2 threads.
 static void BM_RealDepthSize(benchmark::State& st) {
   set_thread_count(2);
   const RealScene& base = real_scene(0);
@@ -129,9 +156,10 @@ static void BM_RealDepthSize(benchmark::State& st) {
     for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
   const PsiMap m = psi_map_from_psi(camera(), psi);
   const Image rgb = texture(w, h);
-  PsfCache psfs(optics());
+  static PsfCache psfs(optics());  // PSFs and the low-rank basis shared by the sizes (spectra are per size)
   ImagingOptions opt;
-  opt.model = st.range(0) ? BlurModel::Occlusion : BlurModel::Linear;
+  opt.model = st.range(0) == 1 ? BlurModel::Occlusion : BlurModel::Linear;
+  if (st.range(0) == 2) opt.lowrank_tolerance = 1e-4;
   ImagingStats stats;
   form_coded_image(rgb, m, psfs, opt, &stats);
   for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(rgb, m, psfs, opt, &stats));
@@ -140,7 +168,7 @@ static void BM_RealDepthSize(benchmark::State& st) {
   st.counters["tile_px"] = stats.tile_px;
   st.SetLabel(to_string(opt.model) + ", " + stats.algorithm);
 }
-BENCHMARK(BM_RealDepthSize)->ArgsProduct({{0, 1}, {1, 2, 4, 8, 16}})->ArgNames({"occlusion", "quarter_mp"})
+BENCHMARK(BM_RealDepthSize)->ArgsProduct({{0, 1, 2}, {1, 2, 4, 8, 16}})->ArgNames({"model", "quarter_mp"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
 
 static void BM_CodedImage(benchmark::State& st) {

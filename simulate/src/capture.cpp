@@ -80,6 +80,10 @@ nlohmann::json write_capture(const std::filesystem::path& dir, const Capture& ca
       {"psi", psi_summary(cfg, map)},
       {"imaging", {{"fft_layers", cap.stats.fft_layers}, {"direct_layers", cap.stats.direct_layers}, {"pad_px", cap.stats.pad_px}}},
       {"files", files}};
+  if (opt.imaging.lowrank_tolerance > 0)  // what the low-rank path promises: |out - exact| <= bound * max|I|
+    meta["imaging"].update({{"algorithm", cap.stats.algorithm}, {"psf_basis_tolerance", opt.imaging.lowrank_tolerance},
+                            {"continuous_psi", opt.imaging.continuous_psi}, {"psf_basis_components", cap.stats.lowrank_components},
+                            {"psf_basis_bound_l1", cap.stats.lowrank_bound}});
   if (opt.record_timings)
     meta["timings_s"] = {{"psf", cap.stats.psf_seconds}, {"blur", cap.stats.blur_seconds}, {"sensor", cap.sensor_seconds}};
   for (auto it = extra.begin(); it != extra.end(); ++it) meta[it.key()] = it.value();

@@ -88,6 +88,12 @@ DatasetSpec parse_dataset_spec(const json& j) {
   s.seed = f.unsigned_integer("seed", 1);
   s.model = parse_blur_model(f.string("model", {"linear", "occlusion"}, "occlusion"));
   s.noise = f.boolean("noise", true);
+  s.psf_basis_tolerance = f.number("psf_basis_tolerance", 0, 0.5, 0.0);
+  s.continuous_psi = f.boolean("continuous_psi", false);
+  if (s.psf_basis_tolerance > 0 && s.model != BlurModel::Linear)
+    config_fail("psf_basis_tolerance", "the low-rank PSF basis serves the linear model only: set \"model\": \"linear\"");
+  if (s.continuous_psi && !(s.psf_basis_tolerance > 0))
+    config_fail("continuous_psi", "needs the low-rank PSF basis: set psf_basis_tolerance > 0 (e.g. 1e-4)");
   const double default_fraction = s.kind == "patches" ? 0.8 : s.kind == "images" ? 0.7 : s.kind == "uniform" ? 0.75 : 0.0;
   s.train_fraction = f.number("train_fraction", 0, 1, default_fraction);
 
@@ -111,6 +117,8 @@ DatasetSpec parse_dataset_spec(const json& j) {
   json r = {{"kind", s.kind}, {"name", s.name}, {"camera", camera_json}, {"seed", s.seed},
             {"model", to_string(s.model)}, {"noise", s.noise}, {"train_fraction", s.train_fraction},
             {"sources", source_names}};
+  if (s.psf_basis_tolerance > 0) r["psf_basis_tolerance"] = s.psf_basis_tolerance;  // only when set: older specs keep their identity
+  if (s.continuous_psi) r["continuous_psi"] = true;
   if (s.kind == "patches") {
     s.patch_px = f.integer("patch_px", 4, 512, 32);
     if (s.patch_px % 2) config_fail("patch_px", "must be even (patches start on a CFA block)");
@@ -255,6 +263,8 @@ json capture_item(const fs::path& dir, const Image& rgb, const PsiMap& map, cons
                   const DatasetSpec& s, std::uint64_t seed, bool noise, json extra, const Noise* noise_override = nullptr) {
   CaptureOptions co;
   co.imaging.model = s.model;
+  co.imaging.lowrank_tolerance = s.psf_basis_tolerance;
+  co.imaging.continuous_psi = s.continuous_psi;
   co.noise = noise;
   co.record_timings = false;
   Sensor sensor = optics.config().sensor;
@@ -507,6 +517,8 @@ void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs
     const bool symmetric = optics.radially_symmetric();
     ImagingOptions io;
     io.model = s.model;
+    io.lowrank_tolerance = s.psf_basis_tolerance;
+    io.continuous_psi = s.continuous_psi;
     for (std::size_t j = 0; j < pos.size(); ++j) {
       for (int q = 0; q < 4; q += 4 / s.rotations) {
         const Image c = rotate90(crop(src, pos[j].first, pos[j].second, P, P), q);

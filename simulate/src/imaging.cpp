@@ -431,8 +431,17 @@ TilePlan plan_tiles(const Canvas& cv, int T, int nbins, const ImagingOptions& op
     // Per transform also ~1 unit of copying, masking and multiply-adds over the spectrum.
     // Occlusion: per bin 4 forward and 9 inverse transforms, 2 inverses fewer for the back and
     // the front bin of the tile; one bin: 3 + 3.
-    if (!p.overlap_add)
-      p.cost += present.size() == 1 ? 6.5 * unit : (double(present.size()) * 13 - 6) * 1.15 * unit;
+    if (!p.overlap_add) {
+      if (present.size() == 1) p.cost += 6.5 * unit;
+      for (std::size_t k = 0; present.size() > 1 && k < present.size(); ++k) {
+        const bool end = k == 0 || k + 1 == present.size();
+        const int n = present[k].second;
+        if (n <= 4 * opt.scatter_max_pixels)  // two direct sums per channel, 1-4 transforms
+          p.cost += 6.0 * n * kernel_area * 0.2 + (k == 0 ? 1 : k + 1 == present.size() ? 0 : 4) * 1.15 * unit;
+        else
+          p.cost += (end ? 10 : 13) * 1.15 * unit;
+      }
+    }
     else {
       for (const auto& [b, n] : present)
         p.cost += n <= opt.scatter_max_pixels ? 3.0 * n * kernel_area * 0.4 : 4.5 * unit;
@@ -451,9 +460,10 @@ double layers_cost(const std::vector<Rect>& bboxes, const std::vector<int>& radi
   for (std::size_t i = 0; i < bboxes.size(); ++i) {
     const int r = radii[i];
     const Rect w = dilate(bboxes[i], r);
-    // 10 and 20 transform units, times 1.3: the layers' odd transform sizes run slower per n log n
-    // than the tiles' (measured on the benchmark's real depth maps, 2026-12-16).
-    c += (occl ? 26 : 13) * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r));
+    // 10 and 20 transform units, times 1.3 and 1.7: the layers' odd transform sizes and the
+    // occlusion layers' large windows run slower per n log n than the tiles' (measured on the
+    // benchmark's five real depth maps, 2026-12-16).
+    c += (occl ? 34 : 13) * fft_cost(fft_size(w.w() + r), fft_size(w.h() + r));
   }
   return c;
 }
@@ -511,6 +521,24 @@ std::vector<std::vector<std::uint32_t>> bucket(const Canvas& cv, const Rect& r, 
   return px;
 }
 
+// out(P) += w(Q) h(P - Q) over the given pixels Q (w: the plane's value, or 1 where plane is null),
+// for P in `region` (out region-sized, row-major): the direct path for bins with few pixels in a tile.
+void scatter(const Canvas& cv, const std::vector<std::uint32_t>& pixels, const float* plane, const Kernel& kr, const Rect& region,
+             double* out) {
+  const int r = kr.size / 2, rw = region.w();
+  for (const std::uint32_t q : pixels) {
+    const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+    const double v = plane ? double(plane[q]) : 1.0;
+    // The kernel's rows and columns that land in the region, so the inner loop is branch-free.
+    const int dy0 = std::max(-r, region.y0 - qy), dy1 = std::min(r, region.y1 - 1 - qy);
+    const int dx0 = std::max(-r, region.x0 - qx), dx1 = std::min(r, region.x1 - 1 - qx);
+    if (dx1 < dx0) continue;
+    for (int dy = dy0; dy <= dy1; ++dy)
+      axpy(out + std::size_t(qy + dy - region.y0) * rw + (qx + dx0 - region.x0),
+           kr.v.data() + std::size_t(dy + r) * kr.size + (dx0 + r), v, dx1 - dx0 + 1);
+  }
+}
+
 // One overlap-add tile of the linear model: its pixels' light through each bin's kernel, summed in
 // the frequency domain (one inverse per channel), small bins scattered; the block it writes is
 // its input rectangle plus `pad` (canvas coordinates, clipped to the frame).
@@ -539,20 +567,8 @@ Block linear_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs,
       const int b = present[k].first;
       if (int(px[k].size()) <= opt.scatter_max_pixels) {
         // out(P) += I(Q) h(P - Q) for the bin's pixels Q, P in the block.
-        const Kernel& kr = psfs.kernels(b)[std::size_t(c)];
-        const int r = kr.size / 2;
-        for (const std::uint32_t q : px[k]) {
-          const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
-          const double v = plane[q];
-          if (c == 0) ++st.scattered;
-          // The kernel's rows and columns that land in the block, so the inner loop is branch-free.
-          const int dy0 = std::max(-r, blk.region.y0 - qy), dy1 = std::min(r, blk.region.y1 - 1 - qy);
-          const int dx0 = std::max(-r, blk.region.x0 - qx), dx1 = std::min(r, blk.region.x1 - 1 - qx);
-          if (dx1 < dx0) continue;
-          for (int dy = dy0; dy <= dy1; ++dy)
-            axpy(spatial.data() + std::size_t(qy + dy - blk.region.y0) * rw + (qx + dx0 - blk.region.x0),
-                 kr.v.data() + std::size_t(dy + r) * kr.size + (dx0 + r), v, dx1 - dx0 + 1);
-        }
+        scatter(cv, px[k], plane, psfs.kernels(b)[std::size_t(c)], blk.region, spatial.data());
+        if (c == 0) st.scattered += (long long)px[k].size();
         continue;
       }
       // The tile's pixels of this bin at transform index (x - in.x0, y - in.y0).
@@ -618,6 +634,11 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
     for (int y = 0; y < rh; ++y)
       std::copy_n(ws.real() + std::size_t(y + blk.region.y0 - win.y0) * nx + (blk.region.x0 - win.x0), rw, dst.data() + std::size_t(y) * rw);
   };
+  // Bins with few pixels in the window are scattered directly: l_b and a_b by the direct sum, and
+  // E_b = h_b * (M_1 + ... + M_{b-1}) + a_b (one inverse per channel; none for the back or front bin),
+  // the mask folded into the cumulative spectrum by one forward transform unless b is the front bin.
+  const std::size_t scatter_max = std::size_t(4) * std::size_t(std::max(0, opt.scatter_max_pixels));
+  std::vector<double> sl, sa;
   // What the window holds spares transforms (the window holds every pixel the region reads):
   //   the back bin present: M_1 + ... + M_b = M_b there, so E_b = h_b * M_b and a_b = 1: out = l_b;
   //   the front bin present: the cumulative mask is 1 over the window, so E_b = 1 on the region;
@@ -625,6 +646,38 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
   for (std::size_t k = 0; k < present.size(); ++k) {
     const int b = present[k].first;
     const bool back = k == 0, front = k + 1 == present.size();
+    if (px[k].size() <= scatter_max) {
+      st.scattered += (long long)px[k].size();
+      for (int c = 0; c < nc; ++c) {
+        const Kernel& kr = psfs.kernels(b)[std::size_t(c)];
+        sl.assign(value.size(), 0.0);
+        sa.assign(value.size(), 0.0);
+        scatter(cv, px[k], cv.plane(c), kr, blk.region, sl.data());
+        scatter(cv, px[k], nullptr, kr, blk.region, sa.data());
+        std::vector<float>& o = blk.value[std::size_t(c)];
+        if (back && front) {
+          for (std::size_t j = 0; j < o.size(); ++j) o[j] = float(sl[j]);
+          continue;
+        }
+        if (front) {
+          for (std::size_t j = 0; j < o.size(); ++j) o[j] = float(sl[j] + (1.0 - std::clamp(sa[j], 0.0, 1.0)) * o[j]);
+          continue;
+        }
+        if (!back) inverse_product(cum, psfs.spectrum(b, c, nx, ny)->data(), bc);
+        for (std::size_t j = 0; j < o.size(); ++j) {
+          const double e = (back ? 0.0 : double(bc[j])) + sa[j];
+          if (e > opt.min_blurred_alpha) o[j] = float(sl[j] / e + (1.0 - std::clamp(sa[j] / e, 0.0, 1.0)) * o[j]);
+        }
+      }
+      if (!front) {
+        load(px[k], nullptr);
+        ws.forward(kMask);
+        ++st.transforms;
+        const std::complex<float>* mask = ws.spectrum(kMask);
+        for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+      }
+      continue;
+    }
     const std::complex<float>* mask = nullptr;
     if (!(back && front)) {
       load(px[k], nullptr);
@@ -733,21 +786,18 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
 // ---------------------------------------------------------------- low rank
 // The linear model through the PSF basis: out_c = sum_k B_{c,k} * (I_c a_{c,k}(Psi(x))) over the
 // reflect-padded canvas, one transform per component and one inverse per channel. Components in
-// fixed groups of four are transformed in parallel and their partial sums added in group order, so
+// fixed groups of two are transformed in parallel and their partial sums added in group order, so
 // the bytes do not depend on the thread count.
 Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis, bool continuous, ImagingStats& st) {
   const int pad = basis.radius(), nc = rgb.channels;
   const Canvas cv = make_canvas(rgb, map, pad);
   const std::size_t n = std::size_t(cv.w) * cv.h;
-  // Continuous Psi: every canvas pixel's interpolation stencil (4 grid samples and weights).
-  struct Stencil {
-    int i[4];
-    float w[4];
-  };
-  std::vector<Stencil> stencil(continuous ? n : 0);
+  // Continuous Psi: every canvas pixel's grid cell i (Psi between samples i and i + 1) and position u in it.
+  const int nb = basis.optics().config().psi_count();
+  std::vector<std::uint16_t> cell(continuous ? n : 0);
+  std::vector<float> frac(continuous ? n : 0);
   if (continuous) {
     const CameraConfig& cfg = basis.optics().config();
-    const int nb = cfg.psi_count();
     std::vector<int> xs(std::size_t(cv.w));
     for (int x = 0; x < cv.w; ++x) xs[std::size_t(x)] = reflect_index(x - pad, rgb.width);
 #pragma omp parallel for schedule(static)
@@ -757,20 +807,13 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
         const double psi = map.psi_continuous[std::size_t(sy) * rgb.width + std::size_t(xs[std::size_t(x)])];
         const double t = std::clamp((psi - cfg.psi_min) / cfg.psi_step, 0.0, double(nb - 1));
         const int i = std::max(0, std::min(int(std::floor(t)), nb - 2));
-        const double u = nb > 1 ? t - i : 0.0;
-        // Catmull-Rom (PsfBasis::coefficients_at); a missing end sample is 2 p_end - p_next, folded in.
-        double w[4] = {u * ((2 - u) * u - 1) / 2, (u * u * (3 * u - 5) + 2) / 2, u * ((4 - 3 * u) * u + 1) / 2, u * u * (u - 1) / 2};
-        int idx[4] = {i - 1, i, i + 1, i + 2};
-        if (nb == 1) w[0] = w[2] = w[3] = 0, w[1] = 1, idx[0] = idx[2] = idx[3] = 0;
-        if (idx[0] < 0) w[1] += 2 * w[0], w[2] -= w[0], w[0] = 0, idx[0] = i;
-        if (idx[3] >= nb) w[2] += 2 * w[3], w[1] -= w[3], w[3] = 0, idx[3] = std::min(i + 1, nb - 1);
-        Stencil& s = stencil[std::size_t(y) * cv.w + x];
-        for (int j = 0; j < 4; ++j) s.i[j] = std::min(idx[j], nb - 1), s.w[j] = float(w[j]);
+        cell[std::size_t(y) * cv.w + x] = std::uint16_t(i);
+        frac[std::size_t(y) * cv.w + x] = nb > 1 ? float(t - i) : 0.0f;
       }
     }
   }
   const int nx = fft_size(cv.w), ny = fft_size(cv.h);
-  constexpr int kGroup = 4;
+  constexpr int kGroup = 2;
   struct Task {
     int c, k0, k1;
   };
@@ -793,19 +836,28 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
         acc.assign(ns, std::complex<float>(0, 0));
         float* re = ws->real();
         std::fill(re, re + ws->real_size(), 0.0f);
-        std::vector<float> table(std::size_t(basis.optics().config().psi_count()));
+        // Component k's coefficient per bin; for continuous Psi with one sample of linear
+        // extrapolation at each end (2 p_0 - p_1 below, as PsfBasis::coefficients_at), at offset 1.
+        std::vector<float> table(static_cast<std::size_t>(nb)), ext(static_cast<std::size_t>(nb) + 3);
         for (int k = T.k0; k < T.k1; ++k) {
           for (std::size_t b = 0; b < table.size(); ++b) table[b] = float(basis.coefficients(T.c, int(b))[k]);
+          if (continuous) {
+            std::copy(table.begin(), table.end(), ext.begin() + 1);
+            ext[0] = nb > 1 ? 2 * table[0] - table[1] : table[0];
+            ext[std::size_t(nb) + 1] = nb > 1 ? 2 * table[std::size_t(nb) - 1] - table[std::size_t(nb) - 2] : table[0];
+            ext[std::size_t(nb) + 2] = ext[std::size_t(nb) + 1];
+          }
           // The image weighted by component k's coefficient at each pixel's Psi.
           for (int y = 0; y < cv.h; ++y) {
             float* row = re + std::size_t(y) * nx;
             const std::size_t o = std::size_t(y) * cv.w;
             if (continuous)
               for (int x = 0; x < cv.w; ++x) {
-                const Stencil& s = stencil[o + x];
-                double a = 0;
-                for (int j = 0; j < 4; ++j) a += double(s.w[j]) * basis.coefficients(T.c, s.i[j])[k];
-                row[x] = float(a * plane[o + x]);
+                // Catmull-Rom between samples i and i + 1 (PsfBasis::coefficients_at).
+                const float u = frac[o + x];
+                const float w[4] = {u * ((2 - u) * u - 1) / 2, (u * u * (3 * u - 5) + 2) / 2, u * ((4 - 3 * u) * u + 1) / 2, u * u * (u - 1) / 2};
+                const float* e = ext.data() + cell[o + x];
+                row[x] = (w[0] * e[0] + w[1] * e[1] + w[2] * e[2] + w[3] * e[3]) * plane[o + x];
               }
             else
               for (int x = 0; x < cv.w; ++x) row[x] = table[std::size_t(cv.bin[o + x])] * plane[o + x];

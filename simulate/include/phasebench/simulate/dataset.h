@@ -38,6 +38,8 @@ struct DatasetSpec {
   CameraConfig camera;
   std::uint64_t seed = 1;
   BlurModel model = BlurModel::Occlusion;
+  double psf_basis_tolerance = 0;  // > 0: the linear model through the low-rank PSF basis (psf_basis.h)
+  bool continuous_psi = false;     // with the basis: unquantised Psi
   bool noise = true;
   double train_fraction = 0.8;  // per source folder, in sorted file order
   std::vector<std::filesystem::path> sources;  // resolved folders or files
