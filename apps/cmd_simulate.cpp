@@ -89,6 +89,8 @@ void register_simulate(CLI::App& app) {
                      100 * map.clamped_fraction(), cfg.psi_min, cfg.psi_max);
       CaptureOptions co;
       co.imaging.model = parse_blur_model(a->model);
+      if (!(a->psf_tolerance >= 0 && a->psf_tolerance <= 0.5))  // also NaN, which a range check lets through
+        throw UsageError("--psf-basis-tolerance: expected a number in [0, 0.5], got " + std::to_string(a->psf_tolerance));
       co.imaging.lowrank_tolerance = a->psf_tolerance;
       co.imaging.continuous_psi = a->continuous_psi;
       if (a->psf_tolerance > 0 && co.imaging.model != BlurModel::Linear)

@@ -872,16 +872,28 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
     }
   }
   if (err) std::rethrow_exception(err);
+  // Each channel's partial sums added in group order (deterministic), in parallel over the spectrum,
+  // into the channel's first partial; then one inverse per channel.
+  std::vector<std::size_t> first(std::size_t(nc), tasks.size());
+  for (std::size_t t = tasks.size(); t-- > 0;) first[std::size_t(tasks[t].c)] = t;
+  constexpr std::size_t kChunk = 8192;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i0 = 0; i0 < ns; i0 += kChunk)
+    for (int c = 0; c < nc; ++c) {
+      if (first[std::size_t(c)] == tasks.size()) continue;
+      std::complex<float>* acc = partial[first[std::size_t(c)]].data();
+      for (std::size_t t = first[std::size_t(c)] + 1; t < tasks.size(); ++t)
+        if (tasks[t].c == c)
+          for (std::size_t i = i0; i < std::min(ns, i0 + kChunk); ++i) acc[i] += partial[t][i];
+    }
   Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < nc; ++c) {
     try {
       FftWorkspace ws(nx, ny);
       std::complex<float>* acc = ws.spectrum(1);
-      std::fill(acc, acc + ns, std::complex<float>(0, 0));
-      for (std::size_t t = 0; t < tasks.size(); ++t)  // group order: deterministic
-        if (tasks[t].c == c)
-          for (std::size_t i = 0; i < ns; ++i) acc[i] += partial[t][i];
+      if (first[std::size_t(c)] < tasks.size()) std::copy_n(partial[first[std::size_t(c)]].data(), ns, acc);
+      else std::fill(acc, acc + ns, std::complex<float>(0, 0));
       ws.inverse(1);
       float* o = out.plane(c);
       // The frame lies `pad` inside the canvas: transform index = canvas position, no wrap reaches it.

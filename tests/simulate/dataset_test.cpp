@@ -113,6 +113,14 @@ TEST(DatasetSpec, ErrorsNameTheField) {
   EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"/no/such/folder"}}}).find("sources[0]"), std::string::npos);
   EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"seed", 1.5}}).find("seed: 1.5 is not a whole number"), std::string::npos);
   EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"seed", -1}}).find("seed: -1 is negative"), std::string::npos);
+  // The low-rank PSF basis: linear model only, continuous Psi only with it, tolerance in range.
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"psf_basis_tolerance", 1e-4}}).find("psf_basis_tolerance"), std::string::npos);
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"model", "linear"}, {"continuous_psi", true}}).find("continuous_psi"),
+            std::string::npos);
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"model", "linear"}, {"psf_basis_tolerance", 2}}).find("psf_basis_tolerance"),
+            std::string::npos);
+  EXPECT_EQ(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"model", "linear"}, {"psf_basis_tolerance", 1e-4}, {"continuous_psi", true}}),
+            "no error");
   // An empty source folder is an error naming it, not a set of 0 items.
   const fs::path empty = fresh_dir("empty-source");
   const DatasetSpec s = parse_dataset_spec({{"kind", "uniform"}, {"sources", {empty.string()}}, {"psi", {0}}});
