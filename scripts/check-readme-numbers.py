@@ -82,7 +82,20 @@ def t2c(dataset, method, metric, ci=None):
 
 
 # (README fragment with one group per number, [value functions], tolerance per number)
+def speed(scene, key):
+    return lambda: load("reports/imaging/speed/notes.json")["scenes"][scene][key]
+
+
 CHECKS = [
+    # Coded-image speed (issue 19; scripts/imaging-speed-summary.py).
+    (r"\| SciPy per-bin bounding box \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [speed(s, "scipy_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
+    (r"\| linear, low-rank 1e-4 \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [speed(s, "lowrank_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
+    (r"\| occlusion \(tiles\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [speed(s, "occlusion_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
+    (r"is ([\d.]+)–([\d.]+)× the SciPy peer on maps whose bins spread over\s+the frame and ([\d.]+)× on the compact",
+     [speed("indoor", "speedup_lowrank_1"), speed("jittered", "speedup_lowrank_1"), speed("outdoor", "speedup_lowrank_1")], [0.05] * 3),
     (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
      [t2("sparse", "raw-demosaiced", "psnr_db"), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[0],
       lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim")],

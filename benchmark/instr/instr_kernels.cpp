@@ -26,7 +26,7 @@ using namespace phasebench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: instr_kernels omp|psf|ssim|lista|imaging [--slow]\n";
+    std::cerr << "usage: instr_kernels omp|psf|ssim|lista|imaging|lowrank [--slow]\n";
     return 2;
   }
   set_thread_count(1);
@@ -85,7 +85,19 @@ int main(int argc, char** argv) {
         o.tile_px = 64;
         check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
       }
-      // The low-rank path (basis of the whole Psi grid, then quantised and continuous Psi).
+    } else if (w == "lowrank") {
+      // The low-rank path: basis of a coarse Psi grid (29 bins, so building it does not swamp the
+      // count), then the image with quantised and with continuous Psi.
+      simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+      cam.psf.max_kernel_px = 33;
+      cam.psi_step = 0.5;
+      const simulate::Optics optics(cam);
+      simulate::PsfCache psfs(optics);
+      Image rgb(192, 96, 3), psi(192, 96, 1);
+      std::uniform_real_distribution<float> u(0, 1);
+      for (auto& v : rgb.data) v = u(g);
+      for (auto& v : psi.data) v = -4 + 14 * u(g);
+      const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
       for (bool continuous : {false, true}) {
         simulate::ImagingOptions o;
         o.model = simulate::BlurModel::Linear;
