@@ -14,6 +14,8 @@ Standard library only. Reproduce (2 cores, quiet machine; about 10 min):
   build/release/benchmark/bench_imaging --benchmark_filter='BM_RealDepthLowRank/tolerance_digits:4/continuous:0/' \
       --benchmark_repetitions=5 --benchmark_format=json --benchmark_out=reports/imaging/speed/bench_imaging_lowrank.json
   scripts/imaging-speed-summary.py reports/imaging/speed
+Time against image size: bench_imaging --benchmark_filter=BM_RealDepthSize --benchmark_repetitions=2
+--benchmark_format=json --benchmark_out=reports/imaging/speed/bench_imaging_size.json (not summarised here).
 (the second bench file re-measures the low-rank cases after the channel sums were spread over the threads.)
 """
 import json
@@ -30,7 +32,8 @@ PEER_CASE = {"outdoor": "render-outdoor", "indoor": "render-indoor", "jittered":
 def main():
     out = sys.argv[1]
     # Every bench_imaging*.json in the folder (a case re-measured in a later file: the best of all).
-    files = sorted(f for f in os.listdir(out) if f.startswith("bench_imaging") and f.endswith(".json"))
+    files = sorted(f for f in os.listdir(out)
+                   if f.startswith("bench_imaging") and f.endswith(".json") and not f.endswith("_size.json"))
     benches = [json.load(open(os.path.join(out, f))) for f in files]
     bench = benches[0]
     best = {}
