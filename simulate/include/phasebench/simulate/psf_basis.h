@@ -9,7 +9,7 @@
 // Error bound: K_c is the smallest rank for which every bin's kernel error ||h_b - sum_k a_k B_k||_1
 // is at most the tolerance; then |out_lowrank - out_exact| <= bound_c * max|I| at every pixel (plus
 // float rounding). The family is close to low rank (defocus is smooth in Psi): thesis-kowa needs
-// K = 11-17 per channel for 1e-4.
+// 32 components over its three channels for 1e-4 (24 for 1e-3, 45 for 1e-6).
 //
 // Continuous Psi: a_{c,k}(Psi) between the grid's samples by Catmull-Rom cubic interpolation, so
 // pixels are imaged at their unquantised Psi (the kernel channel_psf(c, Psi) would give). Its bound,
