@@ -617,6 +617,10 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
   enum { kScratch = 0, kMask = 1, kCum = 2, kColour = 3, kProduct = 4 };
   std::complex<float>* cum = ws.spectrum(kCum);
   std::fill(cum, cum + ns, std::complex<float>(0, 0));
+  // The cumulative mask's spectrum gains a bin's mask (FFT is linear).
+  auto add_to_cumulative = [&](const std::complex<float>* mask) {
+    for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+  };
   blk.value.assign(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
   std::vector<float> value(std::size_t(rw) * rh), ba(value.size()), bc(value.size());
   auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane) {
@@ -673,8 +677,7 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
         load(px[k], nullptr);
         ws.forward(kMask);
         ++st.transforms;
-        const std::complex<float>* mask = ws.spectrum(kMask);
-        for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+        add_to_cumulative(ws.spectrum(kMask));
       }
       continue;
     }
@@ -684,8 +687,7 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
       ws.forward(kMask);
       ++st.transforms;
       mask = ws.spectrum(kMask);
-      if (!front)
-        for (std::size_t j = 0; j < ns; ++j) cum[j] += mask[j];
+      if (!front) add_to_cumulative(mask);
     }
     for (int c = 0; c < nc; ++c) {
       const auto spec = psfs.spectrum(b, c, nx, ny);
