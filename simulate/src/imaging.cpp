@@ -9,6 +9,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/parallel.h"
+#include "catmull_rom.h"
 #include "fft.h"
 
 namespace phasebench::simulate {
@@ -857,7 +858,8 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
               for (int x = 0; x < cv.w; ++x) {
                 // Catmull-Rom between samples i and i + 1 (PsfBasis::coefficients_at).
                 const float u = frac[o + x];
-                const float w[4] = {u * ((2 - u) * u - 1) / 2, (u * u * (3 * u - 5) + 2) / 2, u * ((4 - 3 * u) * u + 1) / 2, u * u * (u - 1) / 2};
+                float w[4];
+                catmull_rom_weights(u, w);
                 const float* e = ext.data() + cell[o + x];
                 row[x] = (w[0] * e[0] + w[1] * e[1] + w[2] * e[2] + w[3] * e[3]) * plane[o + x];
               }

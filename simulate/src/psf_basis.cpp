@@ -8,6 +8,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/parallel.h"
 #include "phasebench/simulate/imaging.h"
+#include "catmull_rom.h"
 #include "fft.h"
 
 namespace phasebench::simulate {
@@ -87,15 +88,15 @@ void PsfBasis::coefficients_at(int c, double psi, double* out) const {
   const double u = t - i;
   // Catmull-Rom weights of samples i-1 .. i+2; at the range ends the missing sample is extrapolated
   // linearly (p[-1] = 2 p[0] - p[1]), which keeps the interpolation exact for linear data.
-  const double w0 = u * ((2 - u) * u - 1) / 2, w1 = (u * u * (3 * u - 5) + 2) / 2, w2 = u * ((4 - 3 * u) * u + 1) / 2,
-               w3 = u * u * (u - 1) / 2;
+  double w[4];
+  catmull_rom_weights(u, w);
   const double* p1 = coefficients(c, i);
   const double* p2 = coefficients(c, i + 1);
   const double* p0 = i > 0 ? coefficients(c, i - 1) : nullptr;
   const double* p3 = i + 2 < bins_ ? coefficients(c, i + 2) : nullptr;
   for (int k = 0; k < K; ++k) {
     const double a0 = p0 ? p0[k] : 2 * p1[k] - p2[k], a3 = p3 ? p3[k] : 2 * p2[k] - p1[k];
-    out[k] = w0 * a0 + w1 * p1[k] + w2 * p2[k] + w3 * a3;
+    out[k] = w[0] * a0 + w[1] * p1[k] + w[2] * p2[k] + w[3] * a3;
   }
 }
 
