@@ -4,9 +4,10 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/ximgproc/edge_filter.hpp>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/plugin.h"
+#include "phasebench/render/denoise_plugin.h"
 
 namespace phasebench::render {
 namespace {
@@ -110,8 +111,12 @@ Image denoise_with_guides(const Image& rgb, const Image& albedo, const Image& no
     guide.plane(2)[i] = float(opt.depth_weight * std::log(std::clamp(depth.plane(0)[i], 1e-3f, kBackground)));
   }
   const cv::Mat src = to_mat(illum, 0, 3), g = to_mat(guide, 0, 3);
-  cv::Mat dst;
-  cv::ximgproc::jointBilateralFilter(g, src, dst, opt.diameter_px, opt.sigma_guide, opt.sigma_space_px, cv::BORDER_REFLECT);
+  cv::Mat dst(h, w, CV_32FC3);
+  // OpenCV's joint bilateral filter, from a plugin (its library's dependencies would slow every command's start).
+  const auto filter = reinterpret_cast<JointBilateralFn>(plugin_symbol(kDenoisePlugin, kJointBilateralSymbol));
+  const JointBilateralCall call{g.ptr<float>(), src.ptr<float>(), dst.ptr<float>(), w, h, opt.diameter_px, opt.sigma_guide, opt.sigma_space_px};
+  char error[512] = {};
+  if (filter(&call, error, int(sizeof error)) != 0) throw Error(std::string("denoise_with_guides: joint bilateral filter: ") + error);
   Image out(w, h, rgb.channel_names);
   for (int y = 0; y < h; ++y) {
     const float* row = dst.ptr<float>(y);

@@ -30,6 +30,17 @@ TEST(Cli, HelpListsSubcommandsAndVersion) {
   EXPECT_EQ(run("psf --help").code, 0);
 }
 
+// Every command starts in milliseconds only while the executable links no heavy library: LibTorch
+// and OpenCV's ximgproc (which brings GDAL, Poppler, dnn: 0.08 s and ~120 libraries, met on
+// 2026-12-16) belong in plugins loaded on first use, OpenImageIO not at all (README "Start-up").
+TEST(Cli, ExecutableLinksNoHeavyLibrary) {
+  const auto r = phasebench::testing::run_shell("ldd " + std::string(PHASEBENCH_BINARY));
+  ASSERT_EQ(r.code, 0) << r.out;
+  for (const char* lib : {"libtorch", "libc10", "opencv_ximgproc", "opencv_dnn", "libgdal", "libOpenImageIO", "libpoppler"})
+    EXPECT_EQ(r.out.find(lib), std::string::npos) << lib << " is linked:\n" << r.out;
+  EXPECT_NE(r.out.find("libphasebench_core"), std::string::npos) << r.out;  // the check reads the real list
+}
+
 TEST(Cli, BadUsageExitsTwoWithOneLine) {
   auto r = run("psf --psi");
   EXPECT_EQ(r.code, 2);
