@@ -6,6 +6,7 @@
 // what it is (or refused naming both). Headers are checked against a pixel limit before any pixel
 // buffer is allocated.
 #include "phasebench/core/image_io.h"
+#include "phasebench/core/parallel.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -14,6 +15,7 @@
 #include <ImfOutputFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <jpeglib.h>
 #include <png.h>
 
@@ -310,9 +312,21 @@ std::vector<std::string> exr_channel_order(const Imf::Header& hd) {
   return names;
 }
 
+// OpenEXR compresses and decompresses line blocks on its own thread pool, sized once to the
+// process's thread count (full-HD float EXR with ZIP: 0.23 -> 0.13 s to write on 2 threads). The
+// blocks are compressed independently, so the bytes do not depend on the count.
+int exr_threads() {
+  static const int n = [] {
+    const int t = std::max(1, thread_count());
+    Imf::setGlobalThreadCount(t);
+    return t;
+  }();
+  return n;
+}
+
 Image read_exr(const fs::path& path, bool header_only, ImageHeader* header) {
   try {
-    Imf::InputFile in(path.c_str());
+    Imf::InputFile in(path.c_str(), exr_threads());
     const Imf::Header& hd = in.header();
     const Imath::Box2i dw = hd.dataWindow();
     const long long w = (long long)dw.max.x - dw.min.x + 1, h = (long long)dw.max.y - dw.min.y + 1;
@@ -358,7 +372,7 @@ void write_exr(const fs::path& tmp, const fs::path& final_path, const Image& img
                                 sizeof(float) * std::size_t(img.width)));
       }
     }
-    Imf::OutputFile out(tmp.c_str(), hd);
+    Imf::OutputFile out(tmp.c_str(), hd, exr_threads());
     out.setFrameBuffer(fb);
     out.writePixels(img.height);
   } catch (const Error&) {
