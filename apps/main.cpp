@@ -4,22 +4,18 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <malloc.h>
-
 #include <iostream>
 #include <thread>
 
 #include "cli_common.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/memory.h"
 #include "phasebench/core/parallel.h"
 #include "phasebench/core/progress.h"
 
 int main(int argc, char** argv) {
   using namespace phasebench;
-  // Large blocks from the heap, kept after free for the next chunk: glibc's default maps every
-  // block over 128 kB afresh, and the page faults of zero-filling them cost LISTA's restore ~10 %.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  keep_freed_memory_for_reuse();  // large blocks reused, not page-faulted in afresh (core/memory.h)
   CLI::App app{"phasebench: synthetic RGBD data, coded-aperture simulation and benchmarks for phase-coded cameras",
                "phasebench"};
   app.set_version_flag("--version", std::string("phasebench ") + PHASEBENCH_VERSION);

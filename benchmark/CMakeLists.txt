@@ -12,7 +12,7 @@ if(NOT PHASEBENCH_BUILD_BENCHMARKS)
 endif()
 find_package(benchmark REQUIRED)
 function(phasebench_bench name)
-  add_executable(${name} ${ARGN})
+  add_executable(${name} ${ARGN} suites/bench_main.cpp)
   target_link_libraries(${name} PRIVATE phasebench::core phasebench::metrics phasebench::simulate
     benchmark::benchmark phasebench_warnings)
 endfunction()
@@ -53,5 +53,6 @@ target_compile_definitions(instr_kernels PRIVATE PHASEBENCH_CONFIG_DIR_DEFAULT="
   PHASEBENCH_MODELS_DEFAULT="${PHASEBENCH_SOURCE_DIR}/models")
 
 # Inputs for peer implementations of the imaging model (benchmark/peers/scipy_layers.py).
-phasebench_bench(export_imaging_case peers/export_imaging_case.cpp)
+add_executable(export_imaging_case peers/export_imaging_case.cpp)
+target_link_libraries(export_imaging_case PRIVATE phasebench::core phasebench::simulate phasebench_warnings)
 target_compile_definitions(export_imaging_case PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}")

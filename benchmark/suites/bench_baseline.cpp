@@ -114,5 +114,3 @@ static void BM_BlindDeconvolution(benchmark::State& st) {
   st.SetLabel("clear aperture, Psi 8, 768x512");
 }
 BENCHMARK(BM_BlindDeconvolution)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1)->Repetitions(3);
-
-BENCHMARK_MAIN();

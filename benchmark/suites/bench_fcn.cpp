@@ -52,29 +52,32 @@ BENCHMARK(BM_FcnDepth)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
-// The stages of a full-HD pass, to see where the time goes (2 threads).
+// The stages of a full-HD continuous pass (estimate_depth runs 0, 4, 5, 6, 7 and the confidence map
+// as 6), to see where the time goes (2 threads, eval mode, no autograd).
 void BM_FcnStage(benchmark::State& st) {
   torch::set_num_threads(2);
-  at::globalContext().setFlushDenormal(st.range(1) != 0);
-  torch::NoGradGuard ng;
+  c10::InferenceMode inference;
   fcn::DepthModel& m = model();
   m.net->eval();
-  const torch::Tensor x = fcn::raw_tensor(random_raw(1920, 1080));
-  const torch::Tensor low = m.net->low_probs(x);
+  const Image raw = random_raw(1920, 1080);
+  const torch::Tensor x = fcn::raw_tensor(raw), normalised = fcn::exposure_normalised(x);
+  const torch::Tensor scores = m.net->inference_scores(x), low = torch::softmax(scores, 1);
   const std::int64_t H = x.size(2), W = x.size(3);
   const int stage = int(st.range(0));
   for (auto _ : st) {
     torch::Tensor r;
-    if (stage == 0) r = m.net->scores(x);                                    // normalisation + body + head
-    if (stage == 1) r = m.net->body->forward(x);                             // the convolutions alone
-    if (stage == 2) r = fcn::upsample16(m.net->regress(low), H, W);         // continuous: one map x16
-    if (stage == 4) r = m.net->body->forward(x / (x + 0.02) - 1);          // the convolutions on a small, zero-centred input
-    if (stage == 3) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // discrete
+    if (stage == 0) r = fcn::raw_tensor(raw);                                 // the padded input tensor
+    if (stage == 1) r = fcn::exposure_normalised(x);                          // exposure normalisation (inference loop)
+    if (stage == 2) r = m.net->scores(x);                                     // scores, batch norm as its own layers
+    if (stage == 3) r = m.net->body->forward(normalised);                     // those convolutions alone
+    if (stage == 4) r = m.net->inference_scores(x);                           // scores, batch norm folded
+    if (stage == 5) r = torch::softmax(scores, 1);                            // softmax at stride 16
+    if (stage == 6) r = fcn::upsample16(m.net->regress(low), H, W);          // continuous: one map x16
+    if (stage == 7) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // discrete
     benchmark::DoNotOptimize(r.data_ptr());
   }
-  st.SetLabel(std::vector<std::string>{"scores", "body", "psi x16", "15 maps x16 + arg max", "body on a zero-centred input"}[std::size_t(stage)]);
+  st.SetLabel(std::vector<std::string>{"raw tensor", "exposure normalisation", "scores (batch norm unfolded)", "body convolutions (unfolded)",
+                                       "scores (batch norm folded)", "softmax", "psi x16", "15 maps x16 + arg max"}[std::size_t(stage)]);
 }
-BENCHMARK(BM_FcnStage)->ArgsProduct({{0, 1, 4}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_FcnStage)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -224,4 +224,3 @@ static void BM_SensorReadoutAndDemosaic(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_SensorReadoutAndDemosaic)->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();

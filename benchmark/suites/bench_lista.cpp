@@ -86,4 +86,3 @@ void BM_ListaFixedPoint(benchmark::State& state) {
 }
 BENCHMARK(BM_ListaFixedPoint)->UseRealTime()->Unit(benchmark::kMillisecond);
 }  // namespace
-BENCHMARK_MAIN();

@@ -28,5 +28,3 @@ static void BM_Psnr1080p(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(metrics::psnr(a, b, 1.0));
 }
 BENCHMARK(BM_Psnr1080p)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-BENCHMARK_MAIN();

@@ -64,5 +64,3 @@ static void BM_MaskSearchFast(benchmark::State& st) {
   st.counters["candidates/s"] = benchmark::Counter(200.0 * st.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MaskSearchFast)->Unit(benchmark::kMillisecond)->UseRealTime();
-
-BENCHMARK_MAIN();

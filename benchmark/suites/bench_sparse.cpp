@@ -78,5 +78,3 @@ void BM_RestoreKodak(benchmark::State& state) {
 }
 BENCHMARK(BM_RestoreKodak)->ArgsProduct({{2, 1}, {1, 2}})->ArgNames({"stride", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
 }  // namespace
-
-BENCHMARK_MAIN();

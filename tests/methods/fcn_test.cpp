@@ -381,6 +381,57 @@ TEST(FcnModel, ExposureNormalisationIsTheClippedBoxMean) {
   EXPECT_LT((a - b).abs().max().item<double>(), 1e-4);
 }
 
+TEST(FcnModel, ExposureNormalisationInferencePathIsTheTrainingPathToTheByte) {
+  // Inference runs a written-out loop, training the tensor operations (for gradients); the shipped
+  // models were trained and validated through the latter, so the two must agree to the byte, on odd
+  // sizes, frames narrower than the 31-px box and batches; and both must be the clipped box mean.
+  torch::manual_seed(9);
+  namespace F = torch::nn::functional;
+  for (const auto& shape : std::vector<std::vector<std::int64_t>>{{1, 1, 40, 37}, {2, 1, 5, 3}, {1, 1, 1, 1}, {3, 1, 64, 96}, {1, 1, 17, 200}}) {
+    const torch::Tensor x = torch::rand(shape) * 0.9 + 0.05;
+    const torch::Tensor xg = x.clone().requires_grad_(true);
+    const torch::Tensor train = exposure_normalised(xg);  // autograd path
+    ASSERT_TRUE(train.requires_grad());
+    torch::Tensor fast;
+    {
+      torch::NoGradGuard ng;
+      fast = exposure_normalised(x);
+    }
+    EXPECT_TRUE(torch::equal(fast, train.detach())) << shape[2] << "x" << shape[3] << ": max difference "
+                                                     << (fast - train.detach()).abs().max().item<double>();
+    const torch::Tensor mean = F::avg_pool2d(x, F::AvgPool2dFuncOptions(31).stride(1).padding(15).count_include_pad(false));
+    EXPECT_LT((fast - (x / (mean + 0.02) - 1)).abs().max().item<double>(), 1e-5) << shape[2] << "x" << shape[3];
+  }
+}
+
+TEST(FcnModel, FoldedBatchNormGivesTheEvalScores) {
+  // inference_scores folds each batch norm into its convolution; the truth is the unfolded network
+  // in eval mode, on the shipped model (trained statistics) and on a fresh one whose statistics are
+  // set far from identity (a fold that drops the mean, the variance or eps fails here).
+  torch::manual_seed(12);
+  DepthModel shipped = load_model(fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn" / "default");
+  DepthNet fresh(three_classes());
+  {
+    torch::NoGradGuard ng;
+    for (auto& b : fresh->named_buffers()) {
+      if (b.key().find("running_mean") != std::string::npos) b.value().uniform_(-0.5, 0.5);
+      if (b.key().find("running_var") != std::string::npos) b.value().uniform_(1e-4, 3.0);
+    }
+    for (auto& p : fresh->named_parameters())
+      if (p.key().find(".1.") != std::string::npos || p.key().find(".4.") != std::string::npos) p.value().uniform_(-2, 2);
+  }
+  for (DepthNet* net : {&shipped.net, &fresh}) {
+    (*net)->eval();
+    const torch::Tensor x = torch::rand({1, 1, 80, 112}) * 0.8 + 0.1;
+    torch::NoGradGuard ng;
+    const torch::Tensor ref = (*net)->scores(x), got = (*net)->inference_scores(x);
+    ASSERT_EQ(ref.sizes(), got.sizes());
+    const double scale = ref.abs().max().item<double>();
+    EXPECT_GT(scale, 1e-3);
+    EXPECT_LT((ref - got).abs().max().item<double>(), 1e-5 * scale + 1e-6);
+  }
+}
+
 TEST(FcnModel, UpsamplingIsAlignedWithTheScoreCells) {
   // A map that is linear in the cell index n becomes 16 n + 0.5 -> n at full resolution.
   const torch::Tensor cells = torch::arange(6, torch::kFloat32).reshape({1, 1, 1, 6}).expand({1, 1, 4, 6}).contiguous();

@@ -92,14 +92,103 @@ torch::Tensor box_mean_1d(const torch::Tensor& x, std::int64_t dim, std::int64_t
   const torch::Tensor sum = cs.index_select(dim, torch::tensor(hi)) - cs.index_select(dim, torch::tensor(lo));
   return (sum.to(torch::kFloat32) * torch::tensor(inv).reshape(shape));
 }
+
+// The same arithmetic as box_mean_1d along W then H and the division, written out for inference
+// (no autograd): one pass per direction instead of a dozen tensor operations (full HD 97 -> ~6 ms).
+// Same order of additions (double prefix sums from zero), same roundings, so the same bytes.
+torch::Tensor exposure_normalised_inference(const torch::Tensor& raw, std::int64_t r) {
+  const torch::Tensor x = raw.contiguous();
+  const std::int64_t B = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
+  torch::Tensor out = torch::empty_like(x);
+  const float* src = x.data_ptr<float>();
+  float* dst = out.data_ptr<float>();
+  auto bounds = [r](std::int64_t n) {
+    std::vector<std::int64_t> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
+    std::vector<float> inv(static_cast<std::size_t>(n));
+    for (std::int64_t i = 0; i < n; ++i) {
+      lo[std::size_t(i)] = std::max<std::int64_t>(0, i - r);
+      hi[std::size_t(i)] = std::min<std::int64_t>(n, i + r + 1);
+      inv[std::size_t(i)] = 1.0f / float(hi[std::size_t(i)] - lo[std::size_t(i)]);
+    }
+    return std::make_tuple(lo, hi, inv);
+  };
+  const auto [lx, hx, ix] = bounds(W);
+  const auto [ly, hy, iy] = bounds(H);
+  std::vector<float> across(std::size_t(H * W));     // the row means
+  std::vector<double> prefix(std::size_t((H + 1) * W));  // column prefix sums of the row means
+  for (std::int64_t b = 0; b < B; ++b) {
+    const float* img = src + b * H * W;
+    at::parallel_for(0, H, 16, [&](std::int64_t y0, std::int64_t y1) {
+      std::vector<double> cs(std::size_t(W + 1));
+      for (std::int64_t y = y0; y < y1; ++y) {
+        const float* row = img + y * W;
+        cs[0] = 0;
+        for (std::int64_t i = 0; i < W; ++i) cs[std::size_t(i + 1)] = cs[std::size_t(i)] + double(row[i]);
+        float* a = across.data() + y * W;
+        for (std::int64_t i = 0; i < W; ++i)
+          a[i] = float(cs[std::size_t(hx[std::size_t(i)])] - cs[std::size_t(lx[std::size_t(i)])]) * ix[std::size_t(i)];
+      }
+    });
+    at::parallel_for(0, W, 64, [&](std::int64_t x0, std::int64_t x1) {
+      for (std::int64_t i = x0; i < x1; ++i) prefix[std::size_t(i)] = 0;
+      for (std::int64_t y = 0; y < H; ++y) {
+        const float* a = across.data() + y * W;
+        const double* p = prefix.data() + y * W;
+        double* q = prefix.data() + (y + 1) * W;
+        for (std::int64_t i = x0; i < x1; ++i) q[i] = p[i] + double(a[i]);
+      }
+    });
+    float* o = dst + b * H * W;
+    at::parallel_for(0, H, 16, [&](std::int64_t y0, std::int64_t y1) {
+      for (std::int64_t y = y0; y < y1; ++y) {
+        const double* ph = prefix.data() + hy[std::size_t(y)] * W;
+        const double* pl = prefix.data() + ly[std::size_t(y)] * W;
+        const float inv = iy[std::size_t(y)];
+        const float* row = img + y * W;
+        for (std::int64_t i = 0; i < W; ++i) {
+          const float mean = float(ph[i] - pl[i]) * inv;
+          o[y * W + i] = row[i] / (mean + 0.02f) - 1.0f;
+        }
+      }
+    });
+  }
+  return out;
+}
 }  // namespace
 
+torch::Tensor exposure_normalised(const torch::Tensor& raw) {
+  constexpr std::int64_t r = 15;
+  const bool inference = !torch::GradMode::is_enabled() || !raw.requires_grad();
+  if (inference && raw.scalar_type() == torch::kFloat32 && raw.device().is_cpu() && raw.dim() == 4 && raw.numel() > 0)
+    return exposure_normalised_inference(raw, r);
+  const torch::Tensor mean = box_mean_1d(box_mean_1d(raw, 3, r), 2, r);
+  return raw / (mean + 0.02) - 1;
+}
+
 torch::Tensor DepthNetImpl::scores(const torch::Tensor& raw) {
-  // Exposure normalisation: the blur cue is relative contrast between colours, not brightness, so
-  // each pixel is divided by the mean of the mosaic over the 31x31 box around it (about the
-  // classifier's patch; clipped at the borders), minus one.
-  const torch::Tensor mean = box_mean_1d(box_mean_1d(raw, 3, 15), 2, 15);
-  return head(body->forward(raw / (mean + 0.02) - 1));
+  return head(body->forward(exposure_normalised(raw)));
+}
+
+torch::Tensor DepthNetImpl::inference_scores(const torch::Tensor& raw) {
+  // Batch norm in eval mode is an affine map per channel, y = g (x - mu) / sqrt(var + eps) + b, so
+  // it folds into the convolution before it: weights scaled by s = g / sqrt(var + eps), bias
+  // b - s mu. One pass over each feature map instead of three (convolution, normalisation, ReLU
+  // in place). Folded per call (a few kilobytes of weights): never stale after training steps.
+  namespace F = torch::nn::functional;
+  torch::Tensor x = exposure_normalised(raw);
+  const auto& mods = body->children();
+  for (std::size_t i = 0; i + 2 < mods.size(); i += 3) {
+    const auto* conv = mods[i]->as<nn::Conv2d>();
+    const auto* bn = mods[i + 1]->as<nn::BatchNorm2d>();
+    if (!conv || !bn) throw std::logic_error("DepthNet body: expected CONV-BN-ReLU blocks");
+    const auto& bo = bn->options;
+    const torch::Tensor s = bn->weight / torch::sqrt(bn->running_var + bo.eps());
+    const torch::Tensor w = conv->weight * s.reshape({-1, 1, 1, 1});
+    const torch::Tensor b = bn->bias - s * bn->running_mean;
+    const auto& co = conv->options;
+    x = F::conv2d(x, w, F::Conv2dFuncOptions().bias(b).stride(co.stride()).padding(c10::get<torch::ExpandingArray<2>>(co.padding()))).relu_();
+  }
+  return head(x);
 }
 
 torch::Tensor DepthNetImpl::patch_logits(const torch::Tensor& raw) { return scores(raw).mean({2, 3}); }
@@ -200,10 +289,10 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   if (out == Output::Continuous && !m.continuous)
     throw UsageError("FCN depth: this model's regression head is not trained; use the discrete output (fcn-discrete)");
   if (threads > 0) torch::set_num_threads(threads);
-  torch::NoGradGuard ng;
+  c10::InferenceMode inference;  // no autograd records, no version counters
   m.net->eval();
   const torch::Tensor x = raw_tensor(raw);
-  const torch::Tensor low = m.net->low_probs(x);  // [1, C, H/16, W/16]
+  const torch::Tensor low = torch::softmax(m.net->inference_scores(x), 1);  // [1, C, H/16, W/16]
   const std::int64_t H = x.size(2), W = x.size(3);
   torch::Tensor psi, conf;
   if (out == Output::Continuous) {

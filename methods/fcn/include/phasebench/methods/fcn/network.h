@@ -27,11 +27,17 @@ struct NetSpec {
 constexpr int kStride = 16;  // the score map's stride; whole-frame inputs are padded to multiples
 // Bilinear x16 of a stride-16 map [B,C,h,w] to [B,C,H,W], aligned with the score cells' centres.
 torch::Tensor upsample16(const torch::Tensor& t, std::int64_t H, std::int64_t W);
+// Exposure normalisation of a raw [B,1,H,W]: the blur cue is relative contrast between colours, not
+// brightness, so each pixel is divided by the mean of the mosaic over the 31x31 box around it (about
+// the classifier's patch; clipped at the borders), minus one.
+torch::Tensor exposure_normalised(const torch::Tensor& raw);
 
 class DepthNetImpl : public torch::nn::Module {
  public:
   explicit DepthNetImpl(NetSpec spec);
   torch::Tensor scores(const torch::Tensor& raw);        // [B,1,H,W] -> [B,C,H/16,W/16]
+  // scores() in eval mode with each batch norm folded into its convolution (whole-frame inference).
+  torch::Tensor inference_scores(const torch::Tensor& raw);
   torch::Tensor patch_logits(const torch::Tensor& raw);  // [B,1,32,32] -> [B,C]
   torch::Tensor low_probs(const torch::Tensor& raw);     // softmax of the scores, stride 16
   torch::Tensor dense_probs(const torch::Tensor& raw);   // [B,C,H,W]: low_probs interpolated (upsample16)
