@@ -44,6 +44,17 @@ def strip(report, method, psi):
     return f
 
 
+def gbench(report, prefix):
+    """Real time in ms of the Google Benchmark run whose name starts with prefix (reports/REPORT/bench_REPORT.json)."""
+    def f():
+        for b in load(f"reports/{report}/bench_{report}.json")["benchmarks"]:
+            if b["name"].startswith(prefix):
+                assert b["time_unit"] == "ms", b["time_unit"]
+                return b["real_time"]
+        raise KeyError(prefix)
+    return f
+
+
 def startup(name):
     return lambda: load("reports/startup/times.json")["seconds"][name]["median"]
 
@@ -182,10 +193,15 @@ CHECKS = [
     # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).
     (r"`phasebench --version` 0\.54–0\.75 s\n→ ([\d.]+) s \(`simulate --help` ([\d.]+) s\)",
      [startup("version"), startup("simulate_help")], [0.015, 0.015]),
-    (r"`simulate` \(kodim05, Ψ = 8\)\n1\.11 s → ([\d.]+) s end to end; `restore --method omp` on a 768×512 raw 3\.0–4\.1 s → ([\d.]+) s",
+    (r"`simulate` \(kodim05, Ψ = 8\)\n1\.11 s → ([\d.]+) s end to end \(EXRs are compressed on OpenEXR's thread pool\); `restore --method omp` on a 768×512 raw 3\.0–4\.1 s → ([\d.]+) s",
      [startup("simulate_kodim05_psi8"), startup("restore_omp_768x512")], [0.1, 0.1]),
     (r"`restore --method lista-t4` 1\.4–1\.6 s → ([\d.]+) s", [startup("restore_lista_t4_768x512")], [0.06]),
     (r"`depth --method\nfcn-discrete` ([\d.]+) s", [startup("depth_fcn_768x512")], [0.1]),
+    (r"`depth --method fcn` on a full-HD raw ([\d.]+) s", [startup("depth_fcn_continuous_1920x1080")], [0.1]),
+    # FCN inference speed (build/release/benchmark/bench_fcn --benchmark_out=reports/fcn/bench_fcn.json).
+    (r"full-HD raw \(1920×1080\) →\ncontinuous Ψ in ([\d.]+) ms on two LibTorch threads \(([\d.]+) ms on one\), the discrete class map in ([\d.]+) ms",
+     [gbench("fcn", "BM_FcnDepth/w:1920/h:1080/continuous:1/threads:2"), gbench("fcn", "BM_FcnDepth/w:1920/h:1080/continuous:1/threads:1"),
+      gbench("fcn", "BM_FcnDepth/w:1920/h:1080/continuous:0/threads:2")], [1, 1, 1]),
     # FCN validation (models/fcn/*/validation/evaluation.json).
     (r"\| MAD in Ψ: discrete / continuous \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [fcn("default", "mad_psi_discrete"), fcn("default", "mad_psi_continuous"), fcn("fixed-mask", "mad_psi_discrete"),

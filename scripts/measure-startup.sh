@@ -12,6 +12,18 @@ trap 'rm -rf "$TMP"' EXIT
 mkdir -p "$OUT"
 "$PB" --log-level warn simulate --rgb ../shared/data/kodak/kodim05.png --psi 8 --out "$TMP/cap" > /dev/null
 "$PB" --log-level warn restore --method omp --raw "$TMP/cap/raw.png" --out "$TMP/warm.png" > /dev/null  # fills the context-blur cache
+# A full-HD raw (uniform random 8-bit mosaic, fixed seed, as bench_fcn's): the FCN's timing does not
+# depend on the content (dense convolutions), and no full-HD photograph ships with the repository.
+python3 - "$TMP/raw1080.png" <<'PY'
+import random, struct, sys, zlib
+w, h = 1920, 1080
+rnd = random.Random(5)
+rows = b"".join(b"\0" + bytes(rnd.randrange(51, 205) for _ in range(w)) for _ in range(h))
+def chunk(t, d):
+    return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d))
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(rows, 6)) + chunk(b"IEND", b"")
+open(sys.argv[1], "wb").write(png)
+PY
 declare -A CMDS=(
   [version]="$PB --version"
   [simulate_help]="$PB simulate --help"
@@ -19,6 +31,7 @@ declare -A CMDS=(
   [restore_omp_768x512]="$PB --log-level warn restore --method omp --raw $TMP/cap/raw.png --out $TMP/o.png"
   [restore_lista_t4_768x512]="$PB --log-level warn restore --method lista-t4 --raw $TMP/cap/raw.png --out $TMP/l.png"
   [depth_fcn_768x512]="$PB --log-level warn depth --method fcn-discrete --raw $TMP/cap/raw.png --out $TMP/d.exr"
+  [depth_fcn_continuous_1920x1080]="$PB --log-level warn depth --method fcn --raw $TMP/raw1080.png --out $TMP/d1080.exr"
 )
 {
   echo "{"
