@@ -52,8 +52,8 @@ BENCHMARK(BM_FcnDepth)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
-// The stages of a full-HD continuous pass (estimate_depth runs 0, 4, 5, 6, 7 and the confidence map
-// as 6), to see where the time goes (2 threads, eval mode, no autograd).
+// The stages of a full-HD pass (estimate_depth runs 0, 4, 5, then 6 twice (Psi and confidence) for
+// the continuous output or 7 for the discrete), to see where the time goes (2 threads, eval mode).
 void BM_FcnStage(benchmark::State& st) {
   torch::set_num_threads(2);
   c10::InferenceMode inference;
@@ -72,12 +72,14 @@ void BM_FcnStage(benchmark::State& st) {
     if (stage == 3) r = m.net->body->forward(normalised);                     // those convolutions alone
     if (stage == 4) r = m.net->inference_scores(x);                           // scores, batch norm folded
     if (stage == 5) r = torch::softmax(scores, 1);                            // softmax at stride 16
-    if (stage == 6) r = fcn::upsample16(m.net->regress(low), H, W);          // continuous: one map x16
-    if (stage == 7) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // discrete
+    if (stage == 6) r = fcn::upsample16_inference(m.net->regress(low), H, W); // continuous: one map x16
+    if (stage == 9) r = fcn::upsample16(m.net->regress(low), H, W);          // the same by tensor ops
+    if (stage == 7) r = fcn::upsampled_arg_max(low, H, W).first;              // discrete: fused interpolation + arg max
+    if (stage == 8) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // the same by tensor ops
     benchmark::DoNotOptimize(r.data_ptr());
   }
   st.SetLabel(std::vector<std::string>{"raw tensor", "exposure normalisation", "scores (batch norm unfolded)", "body convolutions (unfolded)",
-                                       "scores (batch norm folded)", "softmax", "psi x16", "15 maps x16 + arg max"}[std::size_t(stage)]);
+                                       "scores (batch norm folded)", "softmax", "psi x16", "arg max of 15 maps x16, fused", "15 maps x16 + arg max, tensor ops", "psi x16, tensor ops"}[std::size_t(stage)]);
 }
-BENCHMARK(BM_FcnStage)->DenseRange(0, 7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_FcnStage)->DenseRange(0, 9)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 }  // namespace

@@ -442,6 +442,30 @@ TEST(FcnModel, UpsamplingIsAlignedWithTheScoreCells) {
   }
 }
 
+TEST(FcnModel, InferenceUpsamplingAndFusedArgMaxAreTheTensorVersions) {
+  // The inference interpolation, and the discrete output's fused interpolation + arg max, against
+  // the tensor version: upsample16 of every class map, then max over the classes. Random softmax maps of odd sizes (also 1x1 and one
+  // row), H, W not multiples of 16 of the map; the class must agree wherever the reference's best
+  // two differ by more than rounding, the value everywhere.
+  torch::manual_seed(13);
+  for (const auto& [C, h, w] : std::vector<std::tuple<int, int, int>>{{15, 5, 7}, {3, 1, 1}, {15, 1, 9}, {4, 12, 3}}) {
+    const torch::Tensor low = torch::softmax(3 * torch::randn({1, C, h, w}), 1);
+    for (const auto& [H, W] : std::vector<std::pair<std::int64_t, std::int64_t>>{{16 * h, 16 * w}, {16 * h - 5, 16 * w - 11}}) {
+      if (H < 1 || W < 1) continue;
+      const torch::Tensor up = upsample16(low, H, W)[0];  // [C, H, W]
+      EXPECT_LT((upsample16_inference(low, H, W) - up).abs().max().item<double>(), 1e-6) << C << " " << h << "x" << w;
+      const auto [ref_value, ref_class] = up.max(0);
+      const auto [cls, value] = upsampled_arg_max(low, H, W);
+      ASSERT_EQ(cls.sizes(), ref_class.sizes());
+      EXPECT_LT((value - ref_value).abs().max().item<double>(), 1e-6) << C << " " << h << "x" << w;
+      const torch::Tensor top2 = std::get<0>(up.topk(std::min(2, C), 0));
+      const torch::Tensor margin = C > 1 ? top2[0] - top2[1] : torch::ones({H, W});
+      const torch::Tensor differ = (cls != ref_class) & (margin > 1e-6);
+      EXPECT_EQ(differ.sum().item<std::int64_t>(), 0) << C << " " << h << "x" << w << " -> " << H << "x" << W;
+    }
+  }
+}
+
 TEST(FcnModel, SaveLoadRoundTripAndCorruptWeights) {
   const fs::path w = temp_dir("model");
   torch::manual_seed(4);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
@@ -284,6 +285,105 @@ torch::Tensor raw_tensor(const Image& raw) {
   return t;
 }
 
+
+namespace {
+// upsample16 (replicate pad by one cell, bilinear x16 with align_corners false, read from offset
+// 23) written out for inference, separably: each source row of each map is first interpolated
+// along x (C x (h + 2) x W floats), then an output row blends two of those rows.
+struct Upsampler {
+  std::int64_t C = 0, h = 0, w = 0, H = 0, W = 0;
+  std::vector<std::int64_t> y0, y1;  // padded source rows of each output row
+  std::vector<float> ly;             // the weight of y1
+  std::vector<float> across;         // [C][h + 2][W]
+
+  Upsampler(const torch::Tensor& low, std::int64_t H_, std::int64_t W_) : H(H_), W(W_) {
+    const torch::Tensor p = low.to(torch::kFloat32).contiguous();
+    if (p.dim() != 4 || p.size(0) != 1) throw std::invalid_argument("FCN upsampling: expects a [1, C, h, w] map");
+    C = p.size(1), h = p.size(2), w = p.size(3);
+    const std::int64_t hp = h + 2, wp = w + 2;
+    std::vector<std::int64_t> x0, x1;
+    std::vector<float> lx;
+    taps(H, hp, y0, y1, ly);
+    taps(W, wp, x0, x1, lx);
+    const float* pp = p.data_ptr<float>();
+    across.resize(static_cast<std::size_t>(C * hp * W));
+    at::parallel_for(0, C * hp, 1, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t k = b; k < e; ++k) {
+        const float* row = pp + ((k / hp) * h + source(k % hp, h)) * w;
+        float* o = across.data() + k * W;
+        for (std::int64_t x = 0; x < W; ++x) {
+          const float l = lx[std::size_t(x)];
+          o[x] = (1.0f - l) * row[source(x0[std::size_t(x)], w)] + l * row[source(x1[std::size_t(x)], w)];
+        }
+      }
+    });
+  }
+  const float* row(std::int64_t c, std::int64_t padded_row) const { return across.data() + (c * (h + 2) + padded_row) * W; }
+
+  // Output index o reads padded cells i0 and i1 = min(i0 + 1, n - 1) with weight l on i1, at the
+  // source position torch computes: (o + 23 + 0.5) / 16 - 0.5, clamped at 0.
+  static void taps(std::int64_t n_out, std::int64_t n_pad, std::vector<std::int64_t>& i0, std::vector<std::int64_t>& i1, std::vector<float>& l1) {
+    i0.resize(std::size_t(n_out)), i1.resize(std::size_t(n_out)), l1.resize(std::size_t(n_out));
+    const float scale = float(n_pad) / float(n_pad * kStride);
+    for (std::int64_t o = 0; o < n_out; ++o) {
+      const float src = std::max(0.0f, scale * (float(o + 23) + 0.5f) - 0.5f);
+      const std::int64_t a = std::min<std::int64_t>(std::int64_t(src), n_pad - 1);
+      i0[std::size_t(o)] = a;
+      i1[std::size_t(o)] = std::min<std::int64_t>(a + 1, n_pad - 1);
+      l1[std::size_t(o)] = src - float(a);
+    }
+  }
+  // Padded cell j is source cell clamp(j - 1, 0, n - 1) (replicate padding).
+  static std::int64_t source(std::int64_t j, std::int64_t n) { return std::clamp<std::int64_t>(j - 1, 0, n - 1); }
+};
+
+// best/cls over one output row: v = h0 a + h1 b for class c (a, b: the class's two source rows,
+// already interpolated along x), kept where it beats the best so far (the first class wins ties).
+__attribute__((target_clones("avx2", "default"))) void row_arg_max(const float* a, const float* b, float h0, float h1, std::int64_t c,
+                                                                  float* best, std::int64_t* cls, std::int64_t n) {
+  for (std::int64_t i = 0; i < n; ++i) {
+    const float v = h0 * a[i] + h1 * b[i];
+    const bool win = v > best[i];
+    best[i] = win ? v : best[i];
+    cls[i] = win ? c : cls[i];
+  }
+}
+}  // namespace
+
+torch::Tensor upsample16_inference(const torch::Tensor& low, std::int64_t H, std::int64_t W) {
+  const Upsampler u(low, H, W);
+  torch::Tensor out = torch::empty({u.C, H, W}, torch::kFloat32);
+  float* op = out.data_ptr<float>();
+  at::parallel_for(0, u.C * H, 8, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t k = b; k < e; ++k) {
+      const std::int64_t c = k / H, y = k % H;
+      const float l = u.ly[std::size_t(y)];
+      const float *a = u.row(c, u.y0[std::size_t(y)]), *bb = u.row(c, u.y1[std::size_t(y)]);
+      float* o = op + k * W;
+      for (std::int64_t x = 0; x < W; ++x) o[x] = (1.0f - l) * a[x] + l * bb[x];
+    }
+  });
+  return out;
+}
+
+std::pair<torch::Tensor, torch::Tensor> upsampled_arg_max(const torch::Tensor& low, std::int64_t H, std::int64_t W) {
+  const Upsampler u(low, H, W);
+  torch::Tensor cls = torch::empty({H, W}, torch::kInt64), best = torch::empty({H, W}, torch::kFloat32);
+  std::int64_t* cp = cls.data_ptr<std::int64_t>();
+  float* bp = best.data_ptr<float>();
+  at::parallel_for(0, H, 8, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t y = b; y < e; ++y) {
+      float* bo = bp + y * W;
+      std::int64_t* co = cp + y * W;
+      std::fill(bo, bo + W, -std::numeric_limits<float>::infinity());
+      std::fill(co, co + W, std::int64_t(0));
+      const float l = u.ly[std::size_t(y)];
+      for (std::int64_t c = 0; c < u.C; ++c) row_arg_max(u.row(c, u.y0[std::size_t(y)]), u.row(c, u.y1[std::size_t(y)]), 1.0f - l, l, c, bo, co, W);
+    }
+  });
+  return {cls, best};
+}
+
 DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   if (out == Output::Continuous && !m.continuous)
@@ -297,15 +397,14 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   torch::Tensor psi, conf;
   if (out == Output::Continuous) {
     // Psi and the confidence (the winning class's probability) at stride 16, then interpolated.
-    psi = upsample16(m.net->regress(low), H, W)[0][0];
-    conf = upsample16(std::get<0>(low.max(1, true)), H, W)[0][0];
+    psi = upsample16_inference(m.net->regress(low), H, W)[0];
+    conf = upsample16_inference(std::get<0>(low.max(1, true)), H, W)[0];
   } else {
-    // The arg max of the interpolated probabilities, over a contiguous last dimension (fast on CPUs).
-    const torch::Tensor prob = upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous();
-    const auto [c, cls] = prob.max(-1);
+    // The arg max of the interpolated probabilities, without materialising the 15 full-size maps.
+    const auto [cls, c] = upsampled_arg_max(low, H, W);
     const auto& cp = m.net->spec().class_psi;
-    psi = torch::tensor(cp, torch::kFloat64).to(torch::kFloat32).index({cls[0]});
-    conf = c[0];
+    psi = torch::tensor(cp, torch::kFloat64).to(torch::kFloat32).index({cls});
+    conf = c;
   }
   // Bounded output whatever the input: the regression may not leave the trained range by much.
   const auto& cp = m.net->spec().class_psi;
