@@ -1,6 +1,8 @@
 #include "phasebench/metrics/depth_metrics.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "phasebench/core/error.h"
 
@@ -73,6 +75,33 @@ MetricDepthErrors depth_errors(const Image& est, const Image& gt, const Image* m
     for (int k = 0; k < 3; ++k) e.delta[k] = double(d[k]) / n;
   }
   return e;
+}
+
+Image depth_edge_band(const Image& psi, int r) {
+  const int W = psi.width, H = psi.height;
+  auto step = [&](int x0, int y0, int x1, int y1) {
+    const float a = psi.at(x0, y0), b = psi.at(x1, y1);
+    if (std::isfinite(a) != std::isfinite(b)) return true;
+    return std::isfinite(a) && std::fabs(a - b) > 0.05f;
+  };
+  // Edge pixels, then their Chebyshev dilation by r through a summed-area table.
+  std::vector<int> sat(std::size_t(W + 1) * std::size_t(H + 1), 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const bool e = (x + 1 < W && step(x, y, x + 1, y)) || (x > 0 && step(x, y, x - 1, y)) || (y + 1 < H && step(x, y, x, y + 1)) ||
+                     (y > 0 && step(x, y, x, y - 1));
+      const std::size_t a = std::size_t(y + 1) * (W + 1) + x + 1;
+      sat[a] = int(e) + sat[a - 1] + sat[a - W - 1] - sat[a - W - 2];
+    }
+  Image band(W, H, {"edge"});
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int x0 = std::max(0, x - r), x1 = std::min(W, x + r + 1), y0 = std::max(0, y - r), y1 = std::min(H, y + r + 1);
+      const int n = sat[std::size_t(y1) * (W + 1) + x1] - sat[std::size_t(y0) * (W + 1) + x1] - sat[std::size_t(y1) * (W + 1) + x0] +
+                    sat[std::size_t(y0) * (W + 1) + x0];
+      band.at(x, y) = n > 0 ? 1.0f : 0.0f;
+    }
+  return band;
 }
 
 }  // namespace phasebench::metrics

@@ -343,6 +343,30 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_NEAR(e.mad_continuous, mad_c / n, 1e-5);
   EXPECT_NEAR(e.confusion.top1(), top1 / n, 1e-12);
   EXPECT_NEAR(e.mape_discrete, 100 * rel / n, 1e-3);
+  // Edges vs interiors: the band by brute force (every pixel within 16 px, Chebyshev, of a pixel
+  // whose 4-neighbour differs by more than 0.05 in true Psi), errors of the continuous output.
+  const int W = truth.width, H = truth.height;
+  std::vector<std::pair<int, int>> steps;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}})
+        if (x + dx >= 0 && x + dx < W && y + dy >= 0 && y + dy < H && std::fabs(truth.at(x, y) - truth.at(x + dx, y + dy)) > 0.05f) {
+          steps.emplace_back(x, y);
+          break;
+        }
+  ASSERT_FALSE(steps.empty());  // the test frame has strips at three Psi
+  double se = 0, si = 0, ne = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      bool near = false;
+      for (const auto& [sx, sy] : steps) near = near || (std::abs(sx - x) <= 16 && std::abs(sy - y) <= 16);
+      const double err = std::fabs(cont.psi.at(x, y) - truth.at(x, y));
+      (near ? se : si) += err;
+      ne += near;
+    }
+  EXPECT_EQ(e.edge_pixels, std::size_t(ne));
+  EXPECT_NEAR(e.mad_edge, se / ne, 1e-5);
+  EXPECT_NEAR(e.mad_interior, si / (n - ne), 1e-5);
   EXPECT_EQ(e.confusion.total(), e.pixels);
 }
 

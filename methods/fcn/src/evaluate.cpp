@@ -28,6 +28,9 @@ json FcnEvaluation::to_json() const {
             {"textureless_pixels", textureless_pixels},
             {"mad_psi_textureless", mad_textureless},
             {"mad_psi_textured", mad_textured},
+            {"edge_pixels", edge_pixels},
+            {"mad_psi_edge", mad_edge},
+            {"mad_psi_interior", mad_interior},
             {"mad_psi_by_true_class", mad_by_class},
             {"seconds_per_mpixel", seconds_per_mpixel}};
   if (mad_continuous >= 0) j.update({{"mad_psi_continuous", mad_continuous}, {"mape_percent_continuous", mape_continuous}});
@@ -44,7 +47,7 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   e.confusion = metrics::ConfusionMatrix(C);
   e.class_psi = cp;
   std::vector<double> cls_err(C, 0), cls_n(C, 0);
-  double sd = 0, sc = 0, tl = 0, tx = 0;
+  double sd = 0, sc = 0, tl = 0, tx = 0, ed = 0, in = 0;
   double rel_d = 0, rel_c = 0;  // MAPE sums (metrics::depth_errors per image, weighted by its pixels)
   std::size_t nz = 0;
   double seconds = 0, mpix = 0;
@@ -56,6 +59,7 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
     const Image valid = fs::exists(d / "valid.png") ? read_image(d / "valid.png") : Image();
     const Image* vm = valid.empty() ? nullptr : &valid;
     const Image tex = fs::exists(d / "aif.exr") ? metrics::texture_mask(read_image(d / "aif.exr")) : Image();
+    const Image edges = metrics::depth_edge_band(psi);
     const DepthEstimate disc = estimate_depth(m, raw, Output::Discrete);
     DepthEstimate cont;
     if (m.continuous) cont = estimate_depth(m, raw, Output::Continuous);
@@ -83,6 +87,8 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
         cls_n[tc] += 1;
         if (!tex.empty() && tex.at(x, y) < 0.5f) tl += err, ++e.textureless_pixels;
         else tx += err;
+        if (edges.at(x, y) > 0.5f) ed += err, ++e.edge_pixels;
+        else in += err;
         ++e.pixels;
         if (rng.below(64) == 0) e.samples.push_back({t, best});
       }
@@ -95,6 +101,8 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   if (m.continuous) e.mape_continuous = nz ? 100 * rel_c / double(nz) : 0;
   e.mad_textureless = e.textureless_pixels ? tl / double(e.textureless_pixels) : 0;
   e.mad_textured = e.pixels > e.textureless_pixels ? tx / double(e.pixels - e.textureless_pixels) : 0;
+  e.mad_edge = e.edge_pixels ? ed / double(e.edge_pixels) : 0;
+  e.mad_interior = e.pixels > e.edge_pixels ? in / double(e.pixels - e.edge_pixels) : 0;
   for (int c = 0; c < C; ++c) e.mad_by_class.push_back(cls_n[c] ? cls_err[c] / cls_n[c] : 0);
   e.seconds_per_mpixel = mpix > 0 ? seconds / mpix : 0;
   return e;

@@ -31,4 +31,10 @@ PsiErrors psi_errors(const Image& est, const Image& gt, const Image* mask = null
 MetricDepthErrors depth_errors(const Image& est_m, const Image& gt_m, const Image* mask = nullptr,
                                double max_valid_depth_m = 1e9);
 
+// 1 where a pixel lies within `radius` px (Chebyshev) of a step of more than 0.05 in Psi between
+// 4-neighbours (a non-finite Psi next to a finite one is a step too): depth edges, where a blur
+// estimate mixes two depths; the rest is the interior.
+constexpr int kEdgeBandPx = 16;  // one FCN score cell
+Image depth_edge_band(const Image& psi, int radius = kEdgeBandPx);
+
 }  // namespace phasebench::metrics

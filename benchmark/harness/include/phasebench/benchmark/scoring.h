@@ -15,11 +15,13 @@
 
 #include "phasebench/core/image.h"
 #include "phasebench/metrics/classification.h"
+#include "phasebench/metrics/depth_metrics.h"
 #include "phasebench/simulate/optics.h"
 
 namespace phasebench::bench {
 
-constexpr int kEdgeBandPx = 16;
+using metrics::depth_edge_band;  // metrics/depth_metrics.h
+using metrics::kEdgeBandPx;
 
 struct Truth {
   Image aif, psi, depth;   // linear RGB, Psi, metres
@@ -27,9 +29,6 @@ struct Truth {
   Image textured;          // metrics::texture_mask of the all-in-focus image
   Image edge_band;         // 1 within kEdgeBandPx of a step in the true Psi (depth_edge_band)
 };
-// 1 where a pixel lies within `radius` px (Chebyshev) of a step of more than 0.05 in Psi between
-// 4-neighbours (a non-finite Psi next to a finite one is a step too).
-Image depth_edge_band(const Image& psi, int radius);
 Truth load_truth(const std::filesystem::path& item_dir);
 
 // Integer Psi classes over the camera's range: ceil(psi_min) ... floor(psi_max).

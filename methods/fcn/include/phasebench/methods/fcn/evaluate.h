@@ -1,7 +1,7 @@
 #pragma once
 // Validation of a trained FCN on an `images` set (thesis Sec. 5.5): confusion matrix (Fig. 50),
 // top-1 and +-1 accuracy, MAD in Psi (discrete and continuous), MAPE in metres, the error against
-// the true Psi and on textureless regions, and MAPE against the focus distance (Fig. 52).
+// the true Psi, on textureless regions and at depth edges, and MAPE against the focus distance (Fig. 52).
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -13,17 +13,18 @@ namespace phasebench::fcn {
 
 struct FcnEvaluation {
   metrics::ConfusionMatrix confusion{1};
-  std::size_t pixels = 0, textureless_pixels = 0;
+  std::size_t pixels = 0, textureless_pixels = 0, edge_pixels = 0;
   double mad_discrete = 0, mad_continuous = -1;    // -1: no regression head
   double mape_discrete = 0, mape_continuous = -1;  // percent, finite-depth pixels
   double mad_textureless = 0, mad_textured = 0;    // of the model's best output
+  double mad_edge = 0, mad_interior = 0;           // within metrics::kEdgeBandPx of a true Psi step, the rest
   std::vector<double> class_psi, mad_by_class;     // by true class, best output
   std::vector<std::pair<float, float>> samples;    // (true, estimated) Psi, a seeded subsample
   double seconds_per_mpixel = 0;
   nlohmann::json to_json() const;
 };
-// Textured / textureless pixels, MAPE and the confusion matrix are metrics/'s (texture.h,
-// depth_metrics.h, classification.h): the same definitions the leaderboard uses.
+// Textured / textureless pixels, the depth-edge band, MAPE and the confusion matrix are metrics/'s
+// (texture.h, depth_metrics.h, classification.h): the same definitions the leaderboard uses.
 
 FcnEvaluation evaluate_fcn(DepthModel& m, const std::filesystem::path& images_dir, const std::string& split);
 // MAPE (%) of the sampled Psi errors were the camera focused at each distance (Fig. 52: same
