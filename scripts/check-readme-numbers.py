@@ -240,12 +240,17 @@ CHECKS = [
      [0.005, 0.0005, 0.005, 0.0005]),
     (r"thesis-kowa LISTA T = 4 scores ([\d.]+) dB on\s+thesis-table2 images",
      [t2c("kodak-uniform-psi8-table2", "lista-t4-kowa", "psnr_db")], [0.005]),
-    (r"OMP told Ψ ([\d.]+); Wiener told Ψ ([\d.]+) \(\+([\d.]+) dB over the raw; thesis-kowa ([\d.]+), \+([\d.]+)\s",
-     [t2c("kodak-uniform-psi8-table2", "omp-told-psi", "psnr_db"), t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db"),
+    (r"OMP told Ψ ([\d.]+); the hyper-Laplacian told Ψ \(below\) ([\d.]+) \[([\d.]+), ([\d.]+)\] dB / ([\d.]+)\n\(thesis-kowa ([\d.]+) / ([\d.]+):",
+     [t2c("kodak-uniform-psi8-table2", "omp-told-psi", "psnr_db"), t2c("kodak-uniform-psi8-table2", "hyper-laplacian-told-psi", "psnr_db"),
+      t2c("kodak-uniform-psi8-table2", "hyper-laplacian-told-psi", "psnr_db", 0), t2c("kodak-uniform-psi8-table2", "hyper-laplacian-told-psi", "psnr_db", 1),
+      t2c("kodak-uniform-psi8-table2", "hyper-laplacian-told-psi", "ssim"), t2c("kodak-uniform-psi8", "hyper-laplacian-told-psi", "psnr_db"),
+      t2c("kodak-uniform-psi8", "hyper-laplacian-told-psi", "ssim")], [0.005] * 4 + [0.0005, 0.005, 0.0005]),
+    (r"on thesis-kowa; its λ was chosen on thesis-kowa\); Wiener told Ψ ([\d.]+) \(\+([\d.]+) dB over the raw; thesis-kowa ([\d.]+), \+([\d.]+)\s",
+     [t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db"),
       lambda: t2c("kodak-uniform-psi8-table2", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8-table2", "raw-demosaiced", "psnr_db")(),
       t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db"),
       lambda: t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8", "raw-demosaiced", "psnr_db")()],
-     [0.005, 0.005, 0.05, 0.005, 0.05]),
+     [0.005, 0.05, 0.005, 0.05]),
 ]
 
 
