@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -72,6 +75,23 @@ class ShrinkTable {
   double beta_, alpha_, threshold_ = 0, step_ = 0;
   std::vector<double> table_;
 };
+
+// The tables of one (alpha, beta schedule), built once per process and shared (read-only) by every
+// call: 27 ms to build, paid per layer and channel by the layered method otherwise.
+std::shared_ptr<const std::vector<ShrinkTable>> shrink_tables(double alpha, const std::vector<double>& betas) {
+  static std::mutex mutex;
+  static std::map<std::vector<double>, std::shared_ptr<const std::vector<ShrinkTable>>> cache;
+  std::vector<double> key{alpha};
+  key.insert(key.end(), betas.begin(), betas.end());
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[key];
+  if (!slot) {
+    auto tables = std::make_shared<std::vector<ShrinkTable>>();
+    for (double b : betas) tables->emplace_back(b, alpha);
+    slot = std::move(tables);
+  }
+  return slot;
+}
 }  // namespace
 
 Image hyper_laplacian_deconvolve(const Image& rgb_in, const std::vector<simulate::Kernel>& psf, const HyperLaplacianOptions& opt) {
@@ -82,8 +102,8 @@ Image hyper_laplacian_deconvolve(const Image& rgb_in, const std::vector<simulate
   if (int(psf.size()) < rgb_in.channels) throw Error("hyper_laplacian_deconvolve: one PSF per channel is needed");
   std::vector<double> betas;
   for (double b = opt.beta_start; b <= opt.beta_max * (1 + 1e-9); b *= opt.beta_rate) betas.push_back(b);
-  std::vector<ShrinkTable> tables;
-  for (double b : betas) tables.emplace_back(b, opt.alpha);
+  const auto shared_tables = shrink_tables(opt.alpha, betas);
+  const std::vector<ShrinkTable>& tables = *shared_tables;
 
   Image rgb = rgb_in;
   // Channels are independent and write their own planes: in parallel (inside a parallel region, e.g.
