@@ -122,7 +122,7 @@ MUTANTS = [
      "nsr_scale * std::max(1e-12, sigma * sigma) * (0.25 + f0 * f0) / amplitude;",
      "phasebench_baseline", [("wiener_test", "Wiener.*")]),
     ("fcn-normalisation-box-one-short", "methods/fcn/src/network.cpp",
-     "      hi[std::size_t(i)] = std::min<std::int64_t>(n, i + r + 1);", "      hi[std::size_t(i)] = std::min<std::int64_t>(n, i + r);",
+     "      hi[i] = std::min<std::int64_t>(n, std::int64_t(i) + r + 1);", "      hi[i] = std::min<std::int64_t>(n, std::int64_t(i) + r);",
      "phasebench_fcn", [("fcn_test", "FcnModel.Exposure*")]),
     ("fcn-fold-drops-running-mean", "methods/fcn/src/network.cpp",
      "const torch::Tensor b = bn->bias - s * bn->running_mean;", "const torch::Tensor b = bn->bias;",

@@ -73,9 +73,9 @@ void BM_FcnStage(benchmark::State& st) {
     if (stage == 4) r = m.net->inference_scores(x);                           // scores, batch norm folded
     if (stage == 5) r = torch::softmax(scores, 1);                            // softmax at stride 16
     if (stage == 6) r = fcn::upsample16_inference(m.net->regress(low), H, W); // continuous: one map x16
-    if (stage == 9) r = fcn::upsample16(m.net->regress(low), H, W);          // the same by tensor ops
     if (stage == 7) r = fcn::upsampled_arg_max(low, H, W).first;              // discrete: fused interpolation + arg max
     if (stage == 8) r = std::get<1>(fcn::upsample16(low, H, W).permute({0, 2, 3, 1}).contiguous().max(-1));  // the same by tensor ops
+    if (stage == 9) r = fcn::upsample16(m.net->regress(low), H, W);          // psi x16 by tensor ops
     benchmark::DoNotOptimize(r.data_ptr());
   }
   st.SetLabel(std::vector<std::string>{"raw tensor", "exposure normalisation", "scores (batch norm unfolded)", "body convolutions (unfolded)",

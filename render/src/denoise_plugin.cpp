@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 #include "phasebench/render/denoise_plugin.h"
 
@@ -14,10 +15,9 @@ extern "C" int phasebench_joint_bilateral(const phasebench::render::JointBilater
   try {
     const cv::Mat guide(call->height, call->width, CV_32FC3, const_cast<float*>(call->guide));
     const cv::Mat src(call->height, call->width, CV_32FC3, const_cast<float*>(call->src));
-    cv::Mat dst(call->height, call->width, CV_32FC3, call->dst);
-    cv::Mat out;
-    cv::ximgproc::jointBilateralFilter(guide, src, out, call->diameter_px, call->sigma_guide, call->sigma_space_px, cv::BORDER_REFLECT);
-    out.copyTo(dst);
+    cv::Mat dst(call->height, call->width, CV_32FC3, call->dst);  // the caller's buffer: written in place
+    cv::ximgproc::jointBilateralFilter(guide, src, dst, call->diameter_px, call->sigma_guide, call->sigma_space_px, cv::BORDER_REFLECT);
+    if (dst.data != reinterpret_cast<uchar*>(call->dst)) throw std::logic_error("the filter reallocated its output");
     return 0;
   } catch (const std::exception& e) {
     std::snprintf(error, std::size_t(error_size), "%s", e.what());

@@ -72,17 +72,26 @@ torch::Tensor upsample16(const torch::Tensor& t, std::int64_t H, std::int64_t W)
 }
 
 namespace {
+// The window [i - r, i + r] clipped to [0, n) of each index i: its ends [lo, hi) and 1 / its length.
+struct BoxWindows {
+  std::vector<std::int64_t> lo, hi;
+  std::vector<float> inv;
+  BoxWindows(std::int64_t n, std::int64_t r) : lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n)), inv(static_cast<std::size_t>(n)) {
+    for (std::size_t i = 0; i < std::size_t(n); ++i) {
+      lo[i] = std::max<std::int64_t>(0, std::int64_t(i) - r);
+      hi[i] = std::min<std::int64_t>(n, std::int64_t(i) + r + 1);
+      inv[i] = 1.0f / float(hi[i] - lo[i]);
+    }
+  }
+};
+
 // Mean over the window [i - r, i + r] clipped to the image, along one dimension, by a running sum
 // (O(1) per pixel; a pooling kernel is O(r) and dominated full-HD inference).
 torch::Tensor box_mean_1d(const torch::Tensor& x, std::int64_t dim, std::int64_t r) {
   const std::int64_t n = x.size(dim);
-  std::vector<std::int64_t> lo(n), hi(n);
-  std::vector<float> inv(n);
-  for (std::int64_t i = 0; i < n; ++i) {
-    lo[i] = std::max<std::int64_t>(0, i - r);
-    hi[i] = std::min<std::int64_t>(n, i + r + 1);
-    inv[i] = 1.0f / float(hi[i] - lo[i]);
-  }
+  const BoxWindows bw(n, r);
+  const auto &lo = bw.lo, &hi = bw.hi;
+  const auto& inv = bw.inv;
   std::vector<std::int64_t> shape(std::size_t(x.dim()), 1);
   shape[std::size_t(dim)] = n;
   // Running sum in double: 1920 terms of 8-bit data stay exact enough for a mean, and cheap.
@@ -95,7 +104,7 @@ torch::Tensor box_mean_1d(const torch::Tensor& x, std::int64_t dim, std::int64_t
 }
 
 // The same arithmetic as box_mean_1d along W then H and the division, written out for inference
-// (no autograd): one pass per direction instead of a dozen tensor operations (full HD 97 -> ~6 ms).
+// (no autograd): one pass per direction instead of a dozen tensor operations (full HD 97 -> 4.3 ms).
 // Same order of additions (double prefix sums from zero), same roundings, so the same bytes.
 torch::Tensor exposure_normalised_inference(const torch::Tensor& raw, std::int64_t r) {
   const torch::Tensor x = raw.contiguous();
@@ -103,18 +112,9 @@ torch::Tensor exposure_normalised_inference(const torch::Tensor& raw, std::int64
   torch::Tensor out = torch::empty_like(x);
   const float* src = x.data_ptr<float>();
   float* dst = out.data_ptr<float>();
-  auto bounds = [r](std::int64_t n) {
-    std::vector<std::int64_t> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
-    std::vector<float> inv(static_cast<std::size_t>(n));
-    for (std::int64_t i = 0; i < n; ++i) {
-      lo[std::size_t(i)] = std::max<std::int64_t>(0, i - r);
-      hi[std::size_t(i)] = std::min<std::int64_t>(n, i + r + 1);
-      inv[std::size_t(i)] = 1.0f / float(hi[std::size_t(i)] - lo[std::size_t(i)]);
-    }
-    return std::make_tuple(lo, hi, inv);
-  };
-  const auto [lx, hx, ix] = bounds(W);
-  const auto [ly, hy, iy] = bounds(H);
+  const BoxWindows bx(W, r), by(H, r);
+  const auto &lx = bx.lo, &hx = bx.hi, &ly = by.lo, &hy = by.hi;
+  const auto &ix = bx.inv, &iy = by.inv;
   std::vector<float> across(std::size_t(H * W));     // the row means
   std::vector<double> prefix(std::size_t((H + 1) * W));  // column prefix sums of the row means
   for (std::int64_t b = 0; b < B; ++b) {
@@ -284,7 +284,6 @@ torch::Tensor raw_tensor(const Image& raw) {
   }
   return t;
 }
-
 
 namespace {
 // upsample16 (replicate pad by one cell, bilinear x16 with align_corners false, read from offset

@@ -28,8 +28,8 @@ constexpr int kStride = 16;  // the score map's stride; whole-frame inputs are p
 // Bilinear x16 of a stride-16 map [B,C,h,w] to [B,C,H,W], aligned with the score cells' centres.
 torch::Tensor upsample16(const torch::Tensor& t, std::int64_t H, std::int64_t W);
 // For inference (no autograd), written out: upsample16 of a [1,C,h,w] map as [C,H,W] (full HD, one
-// map: 15 -> ~3 ms), and the class (int64 [H,W]) and value (float [H,W]) of its maximum over C
-// without the [C,H,W] intermediate (the discrete output: 95 -> 7 ms).
+// map: 16 -> 0.5 ms), and the class (int64 [H,W]) and value (float [H,W]) of its maximum over C
+// without the [C,H,W] intermediate (the discrete output: 66 -> 6 ms; bench_fcn BM_FcnStage).
 torch::Tensor upsample16_inference(const torch::Tensor& low, std::int64_t H, std::int64_t W);
 std::pair<torch::Tensor, torch::Tensor> upsampled_arg_max(const torch::Tensor& low, std::int64_t H, std::int64_t W);
 // Exposure normalisation of a raw [B,1,H,W]: the blur cue is relative contrast between colours, not
