@@ -65,6 +65,9 @@ std::vector<fs::path> list_images(const fs::path& p) {
   std::vector<fs::path> v;
   for (const auto& e : fs::directory_iterator(p))
     if (e.is_regular_file() && is_image_file(e.path())) v.push_back(e.path());
+  if (v.empty())  // a render set's items/ folder: one sub-folder per scene
+    for (const auto& e : fs::directory_iterator(p))
+      if (e.is_directory() && fs::is_regular_file(e.path() / "rgb.exr")) v.push_back(e.path() / "rgb.exr");
   std::sort(v.begin(), v.end());
   return v;
 }
@@ -241,7 +244,7 @@ void for_each_split_source(const DatasetSpec& s, F&& fn) {
     if (files.empty()) config_fail("sources[" + std::to_string(k) + "]", "\"" + names[k] + "\" holds no PNG, JPEG or EXR image");
     const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(files.size())));
     for (std::size_t i = 0; i < files.size(); ++i) {
-      const std::string shown = fs::is_regular_file(s.sources[k]) ? names[k] : names[k] + "/" + files[i].filename().string();
+      const std::string shown = fs::is_regular_file(s.sources[k]) ? names[k] : names[k] + "/" + fs::relative(files[i], s.sources[k]).generic_string();
       fn(files[i], shown, i < ntrain ? "train" : "test");
     }
   }
@@ -684,6 +687,41 @@ bool item_intact(const fs::path& dir, const std::string& id) {
   return false;
 }
 }  // namespace
+
+std::vector<SourceSplit> planned_source_splits(const DatasetSpec& s) {
+  std::vector<SourceSplit> out;
+  const auto names = s.resolved["sources"].get<std::vector<std::string>>();
+  if (s.kind == "patches" || s.kind == "uniform") {
+    for_each_split_source(s, [&](const fs::path&, const std::string& shown, const std::string& split) { out.push_back({shown, split}); });
+  } else if (s.kind == "images") {
+    for (std::size_t k = 0; k < s.sources.size(); ++k) {
+      const auto pairs = find_rgbd_pairs(s.sources[k]);
+      const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(pairs.size())));
+      for (std::size_t i = 0; i < pairs.size(); ++i) out.push_back({names[k] + "/" + pairs[i].id, i < ntrain ? "train" : "test"});
+    }
+  } else {  // planes, hard: scenes draw on every source, so a source serves each split the set has
+    const int scenes = s.kind == "planes" ? s.scenes : 1;
+    const int ntrain = int(std::lround(s.train_fraction * scenes));
+    for (const auto& name : names) {
+      if (ntrain > 0) out.push_back({name, "train"});
+      if (ntrain < scenes) out.push_back({name, "test"});
+    }
+  }
+  return out;
+}
+
+void refuse_train_test_overlap(const DatasetSpec& train, const DatasetSpec& held_out, const std::string& what) {
+  std::vector<std::string> tested;
+  for (const auto& e : planned_source_splits(held_out))
+    if (e.split == "test") tested.push_back(e.source);
+  for (const auto& e : planned_source_splits(train)) {
+    if (e.split != "train") continue;
+    for (const auto& t : tested)
+      if (e.source == t || e.source.rfind(t + "/", 0) == 0 || t.rfind(e.source + "/", 0) == 0)
+        throw UsageError(what + ": \"" + e.source + "\" is trained on in " + train.name + " but held out for testing in " + held_out.name +
+                         " (\"" + t + "\"); give both sets the same train_fraction over the same scenes");
+  }
+}
 
 BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -334,3 +334,50 @@ TEST(Dataset, TrainingLoadersRefuseKodakSources) {
   EXPECT_FALSE(is_evaluation_only(shared_data_dir() / "kodak-like-name"));
   EXPECT_TRUE(is_evaluation_only(shared_data_dir() / "kodak"));
 }
+
+// Patches drawn from a render set's items/ folder take the scenes in the order the images kind
+// splits by, so the same train_fraction keeps the held-out scenes out of both; a different fraction
+// (the classifier trained on a scene the FCN is validated on) is refused before anything is built.
+TEST(Dataset, PatchesFromRenderScenesSplitLikeTheImagesSetAndOverlapIsRefused) {
+  const fs::path root = fresh_dir("render_items");
+  for (int k = 0; k < 4; ++k) {
+    const fs::path d = root / ("scene-" + std::to_string(k));
+    fs::create_directories(d);
+    Image rgb(64, 48, 3);
+    Rng rng(std::uint64_t(k) + 40);
+    for (auto& v : rgb.data) v = float(rng.uniform());
+    write_image(d / "rgb.exr", rgb);
+    write_image(d / "depth.exr", Image(64, 48, std::vector<std::string>{"Z"}, 0.9f));
+  }
+  const auto images = parse_dataset_spec({{"kind", "images"}, {"name", "frames"}, {"camera", small_camera()},
+                                          {"sources", {root.string()}}, {"train_fraction", 0.75}});
+  const auto patches_spec = [&](double f) {
+    return parse_dataset_spec({{"kind", "patches"}, {"name", "patches"}, {"camera", small_camera()}, {"sources", {root.string()}},
+                               {"patch_px", 16}, {"patches_per_image", 2}, {"psi", {0, 5}}, {"train_fraction", f}});
+  };
+  const auto plan = planned_source_splits(patches_spec(0.75));
+  ASSERT_EQ(plan.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(plan[k].source, root.string() + "/scene-" + std::to_string(k) + "/rgb.exr");
+    EXPECT_EQ(plan[k].split, k < 3 ? "train" : "test");
+  }
+  const auto frames = planned_source_splits(images);
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_EQ(frames[3].source, root.string() + "/scene-3");
+  EXPECT_EQ(frames[3].split, "test");
+  EXPECT_NO_THROW(refuse_train_test_overlap(patches_spec(0.75), images, "FCN"));
+  EXPECT_NO_THROW(refuse_train_test_overlap(patches_spec(0.5), images, "FCN"));
+  try {
+    refuse_train_test_overlap(patches_spec(1.0), images, "FCN");
+    ADD_FAILURE() << "a patch from the held-out scene was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene-3/rgb.exr"), std::string::npos) << e.what();
+  }
+  // The built patches set names the scenes as the plan does.
+  const fs::path out = fresh_dir("render_patches");
+  build_dataset(patches_spec(0.75), out);
+  const json m = load_json_file((out / "manifest.json").string());
+  ASSERT_EQ(m["items"].size(), 4u);
+  EXPECT_EQ(m["items"][3]["source"].get<std::string>(), root.string() + "/scene-3/rgb.exr");
+  EXPECT_EQ(m["items"][3]["split"].get<std::string>(), "test");
+}

@@ -62,10 +62,14 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
   const double sigma = spec.camera.sensor.noise.awgn_sigma_dn;
   json training = {{"spec", spec.resolved}, {"command", "phasebench train fcn --spec <spec> --out " + out.string()}};
 
+  // The classifier must not see a scene the FCN is validated on: checked before any training.
+  if (spec.stages_fcn)
+    simulate::refuse_train_test_overlap(simulate::load_dataset_spec(spec.patches.spec), simulate::load_dataset_spec(spec.images_spec),
+                                        "FCN " + spec.name + " patches");
   // Stage 1: the classifier with the mask learned (soft edges), then hardened on the learned mask.
   simulate::ensure_dataset(spec.patches);
   const PatchContexts train_ctx = load_contexts(spec.patches.dir, "train", spec.classifier.max_contexts);
-  const PatchContexts test_ctx = load_contexts(spec.patches.dir, "test", spec.classifier.max_contexts);
+  const PatchContexts test_ctx = load_contexts(spec.patches.dir, "test");
   if (train_ctx.contexts.size(-1) < train_ctx.patch_px + spec.optics.kernel_px - 1)
     throw ConfigError("optics.kernel_px: " + std::to_string(spec.optics.kernel_px) + " px needs contexts of at least " +
                       std::to_string(train_ctx.patch_px + spec.optics.kernel_px - 1) + " px; the patches set has " +

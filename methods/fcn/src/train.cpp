@@ -207,11 +207,14 @@ PatchContexts load_contexts(const fs::path& dir, const std::string& split, std::
   simulate::refuse_evaluation_only_sources(m, "FCN patches set " + dir.string());
   PatchContexts p;
   p.patch_px = m.at("spec").at("patch_px").get<int>();
-  std::int64_t n = a.shape[0];
-  if (max) n = std::min<std::int64_t>(n, std::int64_t(max));
-  p.contexts = torch::from_blob(const_cast<unsigned char*>(a.bytes.data()), {a.shape[0], 3, a.shape[2], a.shape[3]}, torch::kFloat32)
-                   .slice(0, 0, n)
-                   .clone();
+  const torch::Tensor all = torch::from_blob(const_cast<unsigned char*>(a.bytes.data()), {a.shape[0], 3, a.shape[2], a.shape[3]}, torch::kFloat32);
+  if (max && std::int64_t(max) < a.shape[0]) {
+    // Evenly spaced, so every source keeps its share (the contexts are stored source by source).
+    const torch::Tensor idx = torch::floor(torch::arange(std::int64_t(max), torch::kFloat64) * (double(a.shape[0]) / double(max))).to(torch::kInt64);
+    p.contexts = all.index_select(0, idx);
+  } else {
+    p.contexts = all.clone();
+  }
   return p;
 }
 

@@ -99,8 +99,21 @@ bool is_evaluation_only(const std::filesystem::path& p);
 // that is evaluation-only. No model may be trained on the images it is scored on.
 void refuse_evaluation_only_sources(const nlohmann::json& manifest, const std::string& what);
 
-// Image files under a folder (PNG, JPEG, EXR), sorted; a file path is returned as itself.
+// Image files under a folder (PNG, JPEG, EXR), sorted; a file path is returned as itself. A folder
+// of rendered scenes (the render/ layout: sub-folders holding rgb.exr, no image at the top) gives each
+// scene's rgb.exr in scene order, the order the images kind splits by, so a patches or uniform set
+// drawn from renders puts the same scenes in train as an images set of the same train_fraction.
 std::vector<std::filesystem::path> list_images(const std::filesystem::path& folder_or_file);
+
+// The split a spec assigns to each source image or scene, as its manifest will name them ("sources"
+// entry + "/" + the file's or scene's path inside it), without building anything.
+struct SourceSplit {
+  std::string source, split;
+};
+std::vector<SourceSplit> planned_source_splits(const DatasetSpec& spec);
+// A UsageError naming `what` when a source that `train` trains on is, or lies inside, a source that
+// `held_out` keeps for testing (e.g. classifier patches from a scene the FCN is validated on).
+void refuse_train_test_overlap(const DatasetSpec& train, const DatasetSpec& held_out, const std::string& what);
 
 // MPI-Sintel depth (.dpt): float tag 202021.25, int32 width, int32 height, float32 rows.
 Image read_sintel_depth(const std::filesystem::path& path);

@@ -27,7 +27,7 @@ struct ClassifierOptions {
   double learning_rate = 1e-3, decay = 0.85;
   double phase_learning_rate = 0.02, radius_learning_rate = 2e-3;  // mask parameters (Adam)
   std::size_t max_steps = 0;       // > 0: stop early (smoke tests)
-  std::size_t max_contexts = 0;    // > 0: use only the first contexts of each split (smoke tests)
+  std::size_t max_contexts = 0;    // > 0: train on an evenly spaced subset of this many contexts (learning curves); the test split stays whole
 };
 struct FcnOptions {
   int epochs = 12, batch = 8, crop_px = 128, crops_per_item = 8;
@@ -68,6 +68,7 @@ struct PatchContexts {
   torch::Tensor contexts;
   int patch_px = 32;
 };
+// max > 0: an evenly spaced subset of max contexts (every source keeps its share).
 PatchContexts load_contexts(const std::filesystem::path& dir, const std::string& split, std::size_t max = 0);
 
 struct ClassifierReport {
