@@ -82,7 +82,7 @@ Image depth_edge_band(const Image& psi, int r) {
   auto step = [&](int x0, int y0, int x1, int y1) {
     const float a = psi.at(x0, y0), b = psi.at(x1, y1);
     if (std::isfinite(a) != std::isfinite(b)) return true;
-    return std::isfinite(a) && std::fabs(a - b) > 0.05f;
+    return std::isfinite(a) && std::fabs(a - b) > kEdgeStepPsi;
   };
   // Edge pixels, then their Chebyshev dilation by r through a summed-area table.
   std::vector<int> sat(std::size_t(W + 1) * std::size_t(H + 1), 0);

@@ -110,3 +110,20 @@ TEST(Texture, FlatIsTexturelessContrastIsTextured) {
   EXPECT_NEAR(s.at(45, 10), 0.01, 1e-4);
   EXPECT_NEAR(s.at(5, 10), 0.0, 1e-7);
 }
+
+// A floor receding in depth, quantised to the 0.1 Psi bins (one bin every 2 px), has no depth
+// edge; a jump of one Psi unit (an object boundary) has one, with the band 16 px either side.
+TEST(DepthEdgeBand, QuantisedSlopeIsInteriorAJumpIsAnEdge) {
+  const int W = 80, H = 40;
+  Image ramp(W, H, 1);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) ramp.at(x, y) = 0.1f * float(x / 2);
+  const Image none = depth_edge_band(ramp);
+  for (float v : none.data) ASSERT_EQ(v, 0.0f);
+  Image jump = ramp;
+  for (int y = 0; y < H; ++y)
+    for (int x = 40; x < W; ++x) jump.at(x, y) += 1.0f;
+  const Image band = depth_edge_band(jump);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) ASSERT_EQ(band.at(x, y), (x >= 39 - 16 && x <= 40 + 16) ? 1.0f : 0.0f) << x << "," << y;
+}

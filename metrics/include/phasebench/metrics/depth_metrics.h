@@ -31,10 +31,13 @@ PsiErrors psi_errors(const Image& est, const Image& gt, const Image* mask = null
 MetricDepthErrors depth_errors(const Image& est_m, const Image& gt_m, const Image* mask = nullptr,
                                double max_valid_depth_m = 1e9);
 
-// 1 where a pixel lies within `radius` px (Chebyshev) of a step of more than 0.05 in Psi between
-// 4-neighbours (a non-finite Psi next to a finite one is a step too): depth edges, where a blur
-// estimate mixes two depths; the rest is the interior.
+// 1 where a pixel lies within `radius` px (Chebyshev) of a step of more than kEdgeStepPsi in Psi
+// between 4-neighbours (a non-finite Psi next to a finite one is a step too): depth edges, where a
+// blur estimate mixes two depths; the rest is the interior. The step is 5 of the 0.1 Psi bins: a
+// floor or wall receding in depth changes by one bin every few pixels (about 0.06 Psi per pixel
+// at 512x256), which is no edge; an object boundary jumps by whole units.
 constexpr int kEdgeBandPx = 16;  // one FCN score cell
+constexpr float kEdgeStepPsi = 0.5f;
 Image depth_edge_band(const Image& psi, int radius = kEdgeBandPx);
 
 }  // namespace phasebench::metrics
