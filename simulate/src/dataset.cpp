@@ -122,6 +122,9 @@ DatasetSpec parse_dataset_spec(const json& j) {
             {"sources", source_names}};
   if (s.psf_basis_tolerance > 0) r["psf_basis_tolerance"] = s.psf_basis_tolerance;  // only when set: older specs keep their identity
   if (s.continuous_psi) r["continuous_psi"] = true;
+  // A camera file (not a preset), e.g. a learned FCN mask, can be rewritten under the same name: its
+  // content is part of the set's identity, so a set imaged with an older mask is never reused.
+  if (camera_json.is_string() && fs::is_regular_file(camera_json.get<std::string>())) r["camera_config"] = s.camera.to_json();
   if (s.kind == "patches") {
     s.patch_px = f.integer("patch_px", 4, 512, 32);
     if (s.patch_px % 2) config_fail("patch_px", "must be even (patches start on a CFA block)");

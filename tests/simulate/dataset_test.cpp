@@ -381,3 +381,22 @@ TEST(Dataset, PatchesFromRenderScenesSplitLikeTheImagesSetAndOverlapIsRefused) {
   EXPECT_EQ(m["items"][3]["source"].get<std::string>(), root.string() + "/scene-3/rgb.exr");
   EXPECT_EQ(m["items"][3]["split"].get<std::string>(), "test");
 }
+
+// A camera given as a file (a learned FCN mask) is part of the set's identity by content: the same
+// path with another mask is another spec, so ensure_dataset never reuses a set imaged with the old one.
+TEST(DatasetSpec, CameraFileContentIsPartOfTheIdentity) {
+  const fs::path d = fresh_dir("camera_file");
+  const fs::path cam = d / "camera.json";
+  json c = small_camera();
+  write_text_atomic(cam, c.dump());
+  const json j = {{"kind", "uniform"}, {"camera", cam.string()}, {"sources", {make_sources().string()}}};
+  const json a = parse_dataset_spec(j).resolved;
+  c["mask"]["phases_rad"][0] = c["mask"]["phases_rad"][0].get<double>() + 0.5;
+  write_text_atomic(cam, c.dump());
+  const json b = parse_dataset_spec(j).resolved;
+  EXPECT_NE(a, b);
+  EXPECT_EQ(a["camera"], b["camera"]);  // the name as written stays
+  // A preset keeps the identity it always had (no content recorded).
+  EXPECT_FALSE(parse_dataset_spec({{"kind", "uniform"}, {"camera", "thesis-kowa"}, {"sources", {make_sources().string()}}})
+                   .resolved.contains("camera_config"));
+}

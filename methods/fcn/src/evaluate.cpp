@@ -34,6 +34,9 @@ json FcnEvaluation::to_json() const {
             {"mad_psi_by_true_class", mad_by_class},
             {"seconds_per_mpixel", seconds_per_mpixel}};
   if (mad_continuous >= 0) j.update({{"mad_psi_continuous", mad_continuous}, {"mape_percent_continuous", mape_continuous}});
+  json per = json::array();
+  for (const auto& it : items) per.push_back({{"id", it.id}, {"source", it.source}, {"pixels", it.pixels}, {"mad_psi", it.mad}});
+  j["items"] = per;
   return j;
 }
 
@@ -73,6 +76,7 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
     rel_d += dd.abs_rel * double(dd.count);
     if (m.continuous) rel_c += metrics::depth_errors(simulate::depth_from_psi_image(optics, cont.psi), depth, vm).abs_rel * double(dd.count);
     nz += dd.count;
+    FcnEvaluation::ItemScore score{it.at("id").get<std::string>(), it.value("source", std::string()), 0, 0};
     for (int y = 0; y < raw.height; ++y)
       for (int x = 0; x < raw.width; ++x) {
         const float t = psi.at(x, y);
@@ -90,8 +94,12 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
         if (edges.at(x, y) > 0.5f) ed += err, ++e.edge_pixels;
         else in += err;
         ++e.pixels;
+        ++score.pixels;
+        score.mad += err;
         if (rng.below(64) == 0) e.samples.push_back({t, best});
       }
+    if (score.pixels) score.mad /= double(score.pixels);
+    e.items.push_back(score);
   }
   if (e.pixels == 0) throw UsageError(dir.string() + ": no valid pixels in the " + split + " split");
   const double n = double(e.pixels);

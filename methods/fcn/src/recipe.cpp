@@ -101,7 +101,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
                             {"test_in_graph", confusion_summary(cm_graph)},
                             {"start_mask", {{"radii", spec.camera.mask.radii}, {"phases_rad", spec.camera.mask.phases_rad}}},
                             {"learned_mask", {{"radii", learned_camera.mask.radii}, {"phases_rad", learned_camera.mask.phases_rad}}}};
-  if (!spec.learn_mask) {
+  if (!spec.learn_mask && simulate::load_dataset_spec(spec.patches.spec).camera.to_json() == spec.camera.to_json()) {
     // The fixed mask is the one the set was imaged with: score on simulate/'s own raw patches too.
     const metrics::ConfusionMatrix cm_raw = evaluate_classifier_on_raws(net, spec.patches.dir, "test");
     training["classifier"]["test_on_dataset_raws"] = confusion_summary(cm_raw);
@@ -123,10 +123,12 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
     write_text_atomic(cam_file, learned_camera.to_json().dump(1) + "\n");
     ispec["camera"] = cam_file.string();
     ispec["name"] = ispec.value("name", std::string("images")) + "-" + spec.name;
-    const fs::path images_dir = work / ("images-" + sha256_hex(ispec.dump()).substr(0, 12));
+    // Keyed by the resolved spec, which holds the learned camera's content (not only its file name).
+    const simulate::DatasetSpec images_spec = simulate::parse_dataset_spec(ispec);
+    const fs::path images_dir = work / ("images-" + sha256_hex(images_spec.resolved.dump()).substr(0, 12));
     if (!fs::exists(images_dir / "manifest.json")) {
       spdlog::info("building the images set {} with the learned mask", images_dir.string());
-      simulate::build_dataset(simulate::parse_dataset_spec(ispec), images_dir);
+      simulate::build_dataset(images_spec, images_dir);
     }
     const ImageSet train_set = load_image_set(images_dir, "train");
     spdlog::info("FCN {}: {} training frames", spec.name, train_set.raw.size());

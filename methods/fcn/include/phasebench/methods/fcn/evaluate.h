@@ -20,6 +20,12 @@ struct FcnEvaluation {
   double mad_edge = 0, mad_interior = 0;           // within metrics::kEdgeBandPx of a true Psi step, the rest
   std::vector<double> class_psi, mad_by_class;     // by true class, best output
   std::vector<std::pair<float, float>> samples;    // (true, estimated) Psi, a seeded subsample
+  struct ItemScore {
+    std::string id, source;  // the item and the scene it was imaged from (its quarter turns share it)
+    std::size_t pixels = 0;
+    double mad = 0;          // best output
+  };
+  std::vector<ItemScore> items;  // per item, for intervals over scenes
   double seconds_per_mpixel = 0;
   nlohmann::json to_json() const;
 };
