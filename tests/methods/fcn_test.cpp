@@ -259,16 +259,16 @@ TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
 
 // A tiny images set from a synthetic RGB-D scene in the render/ layout: a textured frame whose
 // depth steps through three Psi bands.
-constexpr double PINNED_FIXED_MAD_D = 2.8977, PINNED_FIXED_MAD_C = 2.8758, PINNED_FIXED_TOP1 = 0.5052;
-constexpr double PINNED_LEARNED_MAD_D = 2.9278, PINNED_LEARNED_MAD_C = 3.1129, PINNED_LEARNED_TOP1 = 0.4272;
-fs::path small_images_set(const std::string& camera = "thesis-kowa") {
+constexpr double PINNED_FIXED_MAD_D = 4.0074, PINNED_FIXED_MAD_C = 3.6522, PINNED_FIXED_TOP1 = 0.4268;
+constexpr double PINNED_LEARNED_MAD_D = 3.9422, PINNED_LEARNED_MAD_C = 3.5602, PINNED_LEARNED_TOP1 = 0.3639;
+fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::string& photo_name = "astronaut.png") {
   static std::map<std::string, fs::path> made;
-  fs::path& dir = made[camera];
+  fs::path& dir = made[camera + "|" + photo_name];
   if (!dir.empty()) return dir;
   const fs::path src = temp_dir("rgbd");
   const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
   const simulate::Optics optics(cam);
-  const Image photo = read_image(kShared / "natural" / "astronaut.png");
+  const Image photo = read_image(kShared / "natural" / photo_name);
   for (int s = 0; s < 2; ++s) {
     Image rgb(192, 96, {"R", "G", "B"}), z(192, 96, {"Z"});
     for (int y = 0; y < 96; ++y)
@@ -344,13 +344,13 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_NEAR(e.confusion.top1(), top1 / n, 1e-12);
   EXPECT_NEAR(e.mape_discrete, 100 * rel / n, 1e-3);
   // Edges vs interiors: the band by brute force (every pixel within 16 px, Chebyshev, of a pixel
-  // whose 4-neighbour differs by more than 0.05 in true Psi), errors of the continuous output.
+  // whose 4-neighbour differs by more than 0.5 in true Psi), errors of the continuous output.
   const int W = truth.width, H = truth.height;
   std::vector<std::pair<int, int>> steps;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x)
       for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}})
-        if (x + dx >= 0 && x + dx < W && y + dy >= 0 && y + dy < H && std::fabs(truth.at(x, y) - truth.at(x + dx, y + dy)) > 0.05f) {
+        if (x + dx >= 0 && x + dx < W && y + dy >= 0 && y + dy < H && std::fabs(truth.at(x, y) - truth.at(x + dx, y + dy)) > 0.5f) {
           steps.emplace_back(x, y);
           break;
         }
@@ -368,12 +368,16 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_NEAR(e.mad_edge, se / ne, 1e-5);
   EXPECT_NEAR(e.mad_interior, si / (n - ne), 1e-5);
   EXPECT_EQ(e.confusion.total(), e.pixels);
+  // The per-item record (for intervals over scenes) is this one item's MAD of the best output.
+  ASSERT_EQ(e.items.size(), 1u);
+  EXPECT_EQ(e.items[0].pixels, e.pixels);
+  EXPECT_NEAR(e.items[0].mad, mad_c / n, 1e-5);
 }
 
-// The shipped models on a small held-out set (two 192x96 astronaut crops with strips at Psi -4, 3,
-// 10, imaged through each model's own camera), pinned to bands around the values measured with them
-// (2026-12-16; README "FCN depth"): a retrained model, or a change in the imaging or inference chain,
-// shows here.
+// The shipped models on a small held-out set (two 192x96 crops of rocket.jpg, a natural image in the
+// test split of configs/datasets/patches-fcn.json, with strips at Psi -4, 3, 10, imaged through each
+// model's own camera), pinned to bands around the values measured with them (README "FCN depth"): a
+// retrained model, or a change in the imaging or inference chain, shows here.
 TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
   const fs::path models = fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn";
   struct Pin {
@@ -383,7 +387,7 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
   for (const Pin& pin : {Pin{"fixed-mask", PINNED_FIXED_MAD_D, PINNED_FIXED_MAD_C, PINNED_FIXED_TOP1},
                          Pin{"default", PINNED_LEARNED_MAD_D, PINNED_LEARNED_MAD_C, PINNED_LEARNED_TOP1}}) {
     DepthModel m = load_model(models / pin.name);
-    const fs::path set = small_images_set((models / pin.name / "camera.json").string());
+    const fs::path set = small_images_set((models / pin.name / "camera.json").string(), "rocket.jpg");
     const FcnEvaluation e = evaluate_fcn(m, set, "all");
     std::printf("FCN %s: MAD discrete %.4f continuous %.4f top-1 %.4f\n", pin.name, e.mad_discrete, e.mad_continuous, e.confusion.top1());
     EXPECT_NEAR(e.mad_discrete, pin.mad_discrete, 0.03) << pin.name;
