@@ -63,6 +63,16 @@ def fcn(model, key):
     return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
 
 
+def masks(label, *path):
+    """reports/fcn/mask_comparison.json (scripts/fcn-compare-masks.py): models.LABEL.path..."""
+    def f():
+        v = load("reports/fcn/mask_comparison.json")["models"][label]
+        for k in path:
+            v = v[k]
+        return v
+    return f
+
+
 def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
@@ -206,6 +216,13 @@ CHECKS = [
     (r"\| MAD in Ψ: discrete / continuous \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [fcn("default", "mad_psi_discrete"), fcn("default", "mad_psi_continuous"), fcn("fixed-mask", "mad_psi_discrete"),
       fcn("fixed-mask", "mad_psi_continuous")], [0.005] * 4),
+    (r"\| MAD in Ψ, continuous, 95 % interval over scenes \| \[([\d.]+), ([\d.]+)\] \| \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \|",
+     [masks("learned", "mad_psi_ci95", 0), masks("learned", "mad_psi_ci95", 1), masks("fixed", "mad_psi_ci95", 0), masks("fixed", "mad_psi_ci95", 1),
+      masks("clear", "mad_psi_continuous"), masks("clear", "mad_psi_ci95", 0), masks("clear", "mad_psi_ci95", 1)], [0.005] * 7),
+    (r"\| learned / clear against the fixed mask \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \| — \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \|",
+     [masks("learned", "change_vs_fixed_percent", "mean"), masks("learned", "change_vs_fixed_percent", "ci95", 0),
+      masks("learned", "change_vs_fixed_percent", "ci95", 1), masks("clear", "change_vs_fixed_percent", "mean"),
+      masks("clear", "change_vs_fixed_percent", "ci95", 0), masks("clear", "change_vs_fixed_percent", "ci95", 1)], [0.05] * 6),
     (r"\| thesis-kowa, 1.25 µm, Ψ at 450 nm, 3 DN \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) \|",
      [sweep(1.25, 450, 3, "psnr_db"), sweep(1.25, 450, 3, "psnr_db", "ci95", 0), sweep(1.25, 450, 3, "psnr_db", "ci95", 1),
       sweep(1.25, 450, 3, "ssim"), sweep(1.25, 450, 3, "ssim_luma")], [0.005, 0.005, 0.005, 0.0005, 0.0005]),
@@ -265,7 +282,7 @@ def main():
         for i, (f, tol) in enumerate(zip(funcs, tols)):
             if f is None:
                 continue
-            printed = float(m.group(i + 1))
+            printed = float(m.group(i + 1).replace("−", "-"))
             try:
                 v = f()
             except (KeyError, FileNotFoundError, StopIteration) as e:
