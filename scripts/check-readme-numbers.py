@@ -73,6 +73,11 @@ def masks(label, *path):
     return f
 
 
+def curve(contexts, key):
+    """reports/fcn/learning_curve.json (scripts/fcn-learning-curve.py), in percent."""
+    return lambda: 100 * next(p for p in load("reports/fcn/learning_curve.json")["points"] if p["train_contexts"] == contexts)[key]
+
+
 def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
@@ -187,6 +192,9 @@ CHECKS = [
     (r"Sparse depth reads Ψ to MAD ([\d.]+) on Kodak\nat Ψ = 8 and ([\d.]+) on the planes scenes, but only ([\d.]+) on the rendered scenes \(a constant guess: ([\d.]+)\)\.",
      [lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
       lbm("render-quick", "sparse-depth", "mad_psi"), lbm("render-quick", "constant-psi", "mad_psi")], [0.05] * 4),
+    (r"the planes scenes \(MAD ([\d.]+) against ([\d.]+)\) but not at a uniform Ψ = 8 \(([\d.]+) against ([\d.]+);",
+     [lbm("kodak-planes", "fcn-fixed-mask", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
+      lbm("kodak-uniform-psi8", "fcn-fixed-mask", "mad_psi"), lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi")], [0.05] * 4),
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
      [lbm("render-quick", "fcn-fixed-mask", "mad_psi"), lbm("render-quick-fcn", "fcn-discrete", "mad_psi"), lbm("render-quick-fcn", "fcn", "mad_psi")],
      [0.05] * 3),
@@ -219,6 +227,8 @@ CHECKS = [
     (r"\| MAD in Ψ, continuous, 95 % interval over scenes \| \[([\d.]+), ([\d.]+)\] \| \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \|",
      [masks("learned", "mad_psi_ci95", 0), masks("learned", "mad_psi_ci95", 1), masks("fixed", "mad_psi_ci95", 0), masks("fixed", "mad_psi_ci95", 1),
       masks("clear", "mad_psi_continuous"), masks("clear", "mad_psi_ci95", 0), masks("clear", "mad_psi_ci95", 1)], [0.005] * 7),
+    (r"top-1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % and ±1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % at 306 /\n612 / 1224 / 2448 training contexts",
+     [curve(n, k) for k in ("top1", "within1") for n in (306, 612, 1224, 2448)], [0.05] * 8),
     (r"\| learned / clear against the fixed mask \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \| — \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \|",
      [masks("learned", "change_vs_fixed_percent", "mean"), masks("learned", "change_vs_fixed_percent", "ci95", 0),
       masks("learned", "change_vs_fixed_percent", "ci95", 1), masks("clear", "change_vs_fixed_percent", "mean"),
