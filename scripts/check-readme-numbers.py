@@ -78,6 +78,22 @@ def curve(contexts, key):
     return lambda: 100 * next(p for p in load("reports/fcn/learning_curve.json")["points"] if p["train_contexts"] == contexts)[key]
 
 
+def sweep_fcn(method, *path):
+    """reports/fcn/kodak-sweep/leaderboard.json (scripts/fcn-kodak-sweep.py)."""
+    def f():
+        e = lb_entry(load("reports/fcn/kodak-sweep/leaderboard.json"), "kodak-psi-sweep", method)
+        v = e
+        for k in path:
+            v = v[k]
+        return v
+    return f
+
+
+def sweep_fcn_psi(method, psi):
+    return lambda: next(b["mad_psi"] for b in lb_entry(load("reports/fcn/kodak-sweep/leaderboard.json"), "kodak-psi-sweep", method)["by_psi"]
+                        if b["psi"] == psi)
+
+
 def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
@@ -229,6 +245,13 @@ CHECKS = [
       masks("clear", "mad_psi_continuous"), masks("clear", "mad_psi_ci95", 0), masks("clear", "mad_psi_ci95", 1)], [0.005] * 7),
     (r"top-1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % and ±1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % at 306 /\n612 / 1224 / 2448 training contexts",
      [curve(n, k) for k in ("top1", "within1") for n in (306, 612, 1224, 2448)], [0.05] * 8),
+    (r"The fixed-mask FCN reads Ψ to MAD\n([\d.]+) \[([\d.]+), ([\d.]+)\] against sparse depth's ([\d.]+) \[([\d.]+), ([\d.]+)\] \(a constant guess ([\d.]+)\), at ([\d.]+) against\n([\d.]+) s/MP",
+     [sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "ci95", 0),
+      sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "ci95", 1), sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"),
+      sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 0), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 1),
+      sweep_fcn("constant-psi", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-mask", "seconds_per_megapixel", "mean"),
+      sweep_fcn("sparse-depth", "seconds_per_megapixel", "mean")], [0.005] * 7 + [0.0005, 0.05]),
+    (r"dictionaries fail:\n([\d.]+) at Ψ = −4\)", [sweep_fcn_psi("sparse-depth", -4)], [0.005]),
     (r"\| learned / clear against the fixed mask \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \| — \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \|",
      [masks("learned", "change_vs_fixed_percent", "mean"), masks("learned", "change_vs_fixed_percent", "ci95", 0),
       masks("learned", "change_vs_fixed_percent", "ci95", 1), masks("clear", "change_vs_fixed_percent", "mean"),
