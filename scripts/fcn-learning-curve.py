@@ -7,9 +7,9 @@ the same epochs each, and scores each on the whole test split (the held-out natu
 rendered scenes, every context at all 15 classes, imaged in the graph with fresh AWGN 3 DN). The
 full-size point is the shipped fixed-mask model's own stage 1 (models/fcn/fixed-mask/training.json).
 
-  scripts/fcn-learning-curve.py [--sizes 306,612,1224] [--threads 1]
+  scripts/fcn-learning-curve.py [--sizes 306,612,1224]
 
-Writes reports/fcn/learning_curve.{json,svg}. Runs go to out/train/fcn/curve-N (resumable)."""
+Writes reports/fcn/learning_curve.{json,svg}. Runs go to out/train/fcn-curve/curve-N (resumable)."""
 import argparse, ast, hashlib, json, math, os, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

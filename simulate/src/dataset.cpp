@@ -299,18 +299,25 @@ std::vector<Item> plan_uniform(const DatasetSpec& s, const Optics& optics, PsfCa
   return items;
 }
 
-std::vector<Item> plan_images(const DatasetSpec& s, const Optics& optics, PsfCache& psfs) {
-  std::vector<Item> items;
+// The images kind's scenes with their source names and splits (per source, sorted: the first
+// round(f n) train), the one rule for building and for planned_source_splits.
+template <class F>
+void for_each_split_pair(const DatasetSpec& s, F&& fn) {
   const auto names = s.resolved["sources"].get<std::vector<std::string>>();
   for (std::size_t k = 0; k < s.sources.size(); ++k) {
     const auto pairs = find_rgbd_pairs(s.sources[k]);
     if (pairs.empty()) config_fail("sources[" + std::to_string(k) + "]", "\"" + names[k] + "\" holds no RGB + depth pair");
     const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(pairs.size())));
-    for (std::size_t i = 0; i < pairs.size(); ++i)
+    for (std::size_t i = 0; i < pairs.size(); ++i) fn(pairs[i], names[k] + "/" + pairs[i].id, i < ntrain ? "train" : "test");
+  }
+}
+
+std::vector<Item> plan_images(const DatasetSpec& s, const Optics& optics, PsfCache& psfs) {
+  std::vector<Item> items;
+  for_each_split_pair(s, [&](const RgbdPair& pr, const std::string& shown, const std::string& split) {
       for (int q : s.quarter_turns) {
-        const RgbdPair pr = pairs[i];
-        Item it{pr.id + "-rot" + std::to_string(q * 90), i < ntrain ? "train" : "test", names[k] + "/" + pr.id, {}};
-        it.build = [sp = &s, op = &optics, pp = &psfs, pr, q, shown = names[k] + "/" + pr.id](const fs::path& dir, std::uint64_t seed) {
+        Item it{pr.id + "-rot" + std::to_string(q * 90), split, shown, {}};
+        it.build = [sp = &s, op = &optics, pp = &psfs, pr, q, shown](const fs::path& dir, std::uint64_t seed) {
           const DatasetSpec& s = *sp;
           const Optics& optics = *op;
           PsfCache& psfs = *pp;
@@ -326,7 +333,7 @@ std::vector<Item> plan_images(const DatasetSpec& s, const Optics& optics, PsfCac
         };
         items.push_back(std::move(it));
       }
-  }
+  });
   return items;
 }
 
@@ -693,36 +700,42 @@ bool item_intact(const fs::path& dir, const std::string& id) {
 
 std::vector<SourceSplit> planned_source_splits(const DatasetSpec& s) {
   std::vector<SourceSplit> out;
-  const auto names = s.resolved["sources"].get<std::vector<std::string>>();
+  const auto canon = [](const fs::path& p) {
+    std::error_code ec;
+    return fs::weakly_canonical(p, ec);
+  };
   if (s.kind == "patches" || s.kind == "uniform") {
-    for_each_split_source(s, [&](const fs::path&, const std::string& shown, const std::string& split) { out.push_back({shown, split}); });
+    for_each_split_source(s, [&](const fs::path& f, const std::string& shown, const std::string& split) { out.push_back({shown, split, canon(f)}); });
   } else if (s.kind == "images") {
-    for (std::size_t k = 0; k < s.sources.size(); ++k) {
-      const auto pairs = find_rgbd_pairs(s.sources[k]);
-      const std::size_t ntrain = std::size_t(std::lround(s.train_fraction * double(pairs.size())));
-      for (std::size_t i = 0; i < pairs.size(); ++i) out.push_back({names[k] + "/" + pairs[i].id, i < ntrain ? "train" : "test"});
-    }
+    for_each_split_pair(s, [&](const RgbdPair& pr, const std::string& shown, const std::string& split) {
+      out.push_back({shown, split, canon(pr.rgb.parent_path())});
+    });
   } else {  // planes, hard: scenes draw on every source, so a source serves each split the set has
+    const auto names = s.resolved["sources"].get<std::vector<std::string>>();
     const int scenes = s.kind == "planes" ? s.scenes : 1;
     const int ntrain = int(std::lround(s.train_fraction * scenes));
-    for (const auto& name : names) {
-      if (ntrain > 0) out.push_back({name, "train"});
-      if (ntrain < scenes) out.push_back({name, "test"});
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      if (ntrain > 0) out.push_back({names[k], "train", canon(s.sources[k])});
+      if (ntrain < scenes) out.push_back({names[k], "test", canon(s.sources[k])});
     }
   }
   return out;
 }
 
 void refuse_train_test_overlap(const DatasetSpec& train, const DatasetSpec& held_out, const std::string& what) {
-  std::vector<std::string> tested;
+  // By resolved path, component-wise, so "./out/x" and "out/x/" name the same scenes.
+  const auto inside = [](const fs::path& a, const fs::path& b) {  // a is b or lies under it
+    return std::mismatch(b.begin(), b.end(), a.begin(), a.end()).first == b.end();
+  };
+  std::vector<SourceSplit> tested;
   for (const auto& e : planned_source_splits(held_out))
-    if (e.split == "test") tested.push_back(e.source);
+    if (e.split == "test") tested.push_back(e);
   for (const auto& e : planned_source_splits(train)) {
     if (e.split != "train") continue;
     for (const auto& t : tested)
-      if (e.source == t || e.source.rfind(t + "/", 0) == 0 || t.rfind(e.source + "/", 0) == 0)
+      if (inside(e.path, t.path) || inside(t.path, e.path))
         throw UsageError(what + ": \"" + e.source + "\" is trained on in " + train.name + " but held out for testing in " + held_out.name +
-                         " (\"" + t + "\"); give both sets the same train_fraction over the same scenes");
+                         " (\"" + t.source + "\"); give both sets the same train_fraction over the same scenes");
   }
 }
 

@@ -367,6 +367,11 @@ TEST(Dataset, PatchesFromRenderScenesSplitLikeTheImagesSetAndOverlapIsRefused) {
   EXPECT_EQ(frames[3].split, "test");
   EXPECT_NO_THROW(refuse_train_test_overlap(patches_spec(0.75), images, "FCN"));
   EXPECT_NO_THROW(refuse_train_test_overlap(patches_spec(0.5), images, "FCN"));
+  // The same folder written another way is the same scenes.
+  const auto other_name = parse_dataset_spec({{"kind", "patches"}, {"name", "patches"}, {"camera", small_camera()},
+                                              {"sources", {(root / "." / "").string()}}, {"patch_px", 16}, {"patches_per_image", 2},
+                                              {"psi", {0, 5}}, {"train_fraction", 1.0}});
+  EXPECT_THROW(refuse_train_test_overlap(other_name, images, "FCN"), UsageError);
   try {
     refuse_train_test_overlap(patches_spec(1.0), images, "FCN");
     ADD_FAILURE() << "a patch from the held-out scene was accepted";

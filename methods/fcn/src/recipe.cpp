@@ -63,9 +63,9 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
   json training = {{"spec", spec.resolved}, {"command", "phasebench train fcn --spec <spec> --out " + out.string()}};
 
   // The classifier must not see a scene the FCN is validated on: checked before any training.
+  const simulate::DatasetSpec patches_spec = simulate::load_dataset_spec(spec.patches.spec);
   if (spec.stages_fcn)
-    simulate::refuse_train_test_overlap(simulate::load_dataset_spec(spec.patches.spec), simulate::load_dataset_spec(spec.images_spec),
-                                        "FCN " + spec.name + " patches");
+    simulate::refuse_train_test_overlap(patches_spec, simulate::load_dataset_spec(spec.images_spec), "FCN " + spec.name + " patches");
   // Stage 1: the classifier with the mask learned (soft edges), then hardened on the learned mask.
   simulate::ensure_dataset(spec.patches);
   const PatchContexts train_ctx = load_contexts(spec.patches.dir, "train", spec.classifier.max_contexts);
@@ -101,7 +101,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
                             {"test_in_graph", confusion_summary(cm_graph)},
                             {"start_mask", {{"radii", spec.camera.mask.radii}, {"phases_rad", spec.camera.mask.phases_rad}}},
                             {"learned_mask", {{"radii", learned_camera.mask.radii}, {"phases_rad", learned_camera.mask.phases_rad}}}};
-  if (!spec.learn_mask && simulate::load_dataset_spec(spec.patches.spec).camera.to_json() == spec.camera.to_json()) {
+  if (!spec.learn_mask && patches_spec.camera.to_json() == spec.camera.to_json()) {
     // The fixed mask is the one the set was imaged with: score on simulate/'s own raw patches too.
     const metrics::ConfusionMatrix cm_raw = evaluate_classifier_on_raws(net, spec.patches.dir, "test");
     training["classifier"]["test_on_dataset_raws"] = confusion_summary(cm_raw);

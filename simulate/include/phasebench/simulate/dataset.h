@@ -109,6 +109,7 @@ std::vector<std::filesystem::path> list_images(const std::filesystem::path& fold
 // entry + "/" + the file's or scene's path inside it), without building anything.
 struct SourceSplit {
   std::string source, split;
+  std::filesystem::path path;  // the file or scene folder, resolved (what overlap is decided on)
 };
 std::vector<SourceSplit> planned_source_splits(const DatasetSpec& spec);
 // A UsageError naming `what` when a source that `train` trains on is, or lies inside, a source that
