@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
       }
     } else if (w == "lowrank") {
       // The low-rank path: basis of a coarse Psi grid (29 bins, so building it does not swamp the
-      // count), then the image with quantised and with continuous Psi.
+      // count), then the image with quantised and with continuous Psi over the whole frame, and
+      // quantised in 64-px overlap-save tiles (the layout large frames get).
       simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
       cam.psf.max_kernel_px = 33;
       cam.psi_step = 0.5;
@@ -98,11 +99,12 @@ int main(int argc, char** argv) {
       for (auto& v : rgb.data) v = u(g);
       for (auto& v : psi.data) v = -4 + 14 * u(g);
       const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
-      for (bool continuous : {false, true}) {
+      for (int run = 0; run < 3; ++run) {
         simulate::ImagingOptions o;
         o.model = simulate::BlurModel::Linear;
         o.lowrank_tolerance = 1e-4;
-        o.continuous_psi = continuous;
+        o.continuous_psi = run == 1;
+        o.tile_px = run == 2 ? 64 : 1 << 20;
         check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
       }
     } else {

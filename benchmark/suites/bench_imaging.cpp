@@ -158,6 +158,35 @@ static void BM_RealDepthSize(benchmark::State& st) {
 BENCHMARK(BM_RealDepthSize)->ArgsProduct({{0, 1, 2}, {1, 2, 4, 8, 16}})->ArgNames({"model", "quarter_mp"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
 
+// The low-rank path's layout (issue 19): tile side (0: the cost model's choice, 1: the whole frame,
+// else the side in pixels) against threads and image size (the outdoor map resampled as in
+// BM_RealDepthSize), 1e-4, quantised Psi.
+static void BM_LowRankLayout(benchmark::State& st) {
+  set_thread_count(int(st.range(1)));
+  const RealScene& base = real_scene(0);
+  const double mp = double(st.range(2)) / 4.0;
+  const int w = int(std::lround(std::sqrt(mp * 1e6 * 2))), h = w / 2;
+  Image psi(w, h, {"Psi"});
+  const Image bp = psi_image(camera(), base.map);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
+  const PsiMap m = psi_map_from_psi(camera(), psi);
+  const Image rgb = texture(w, h);
+  static PsfCache psfs(optics());
+  ImagingOptions opt;
+  opt.model = BlurModel::Linear;
+  opt.lowrank_tolerance = 1e-4;
+  opt.tile_px = st.range(0) == 1 ? 1 << 20 : int(st.range(0));
+  ImagingStats stats;
+  form_coded_image(rgb, m, psfs, opt, &stats);
+  for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(rgb, m, psfs, opt, &stats));
+  st.counters["megapixels"] = double(w) * h / 1e6;
+  st.counters["tile_px"] = stats.tile_px;
+  st.counters["tiles"] = stats.tiles;
+}
+BENCHMARK(BM_LowRankLayout)->ArgsProduct({{0, 1, 128, 192, 256, 384, 512}, {1, 2}, {2, 4, 16}})
+    ->ArgNames({"tile", "threads", "quarter_mp"})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
+
 static void BM_CodedImage(benchmark::State& st) {
   set_thread_count(int(st.range(1)));
   PsfCache psfs(optics());

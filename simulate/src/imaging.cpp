@@ -788,34 +788,102 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
 }
 // ---------------------------------------------------------------- low rank
 // The linear model through the PSF basis: out_c = sum_k B_{c,k} * (I_c a_{c,k}(Psi(x))) over the
-// reflect-padded canvas, one transform per component and one inverse per channel. Components in
-// fixed groups of two are transformed in parallel and their partial sums added in group order, so
-// the bytes do not depend on the thread count.
-Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis, bool continuous, ImagingStats& st) {
-  const int pad = basis.radius(), nc = rgb.channels;
-  const Canvas cv = make_canvas(rgb, map, pad);
-  const std::size_t n = std::size_t(cv.w) * cv.h;
-  // Continuous Psi: every canvas pixel's grid cell i (Psi between samples i and i + 1) and position u in it.
-  const int nb = basis.optics().config().psi_count();
-  std::vector<std::uint16_t> cell(continuous ? n : 0);
-  std::vector<float> frac(continuous ? n : 0);
-  if (continuous) {
-    const CameraConfig& cfg = basis.optics().config();
-    std::vector<int> xs(std::size_t(cv.w));
-    for (int x = 0; x < cv.w; ++x) xs[std::size_t(x)] = reflect_index(x - pad, rgb.width);
-#pragma omp parallel for schedule(static)
-    for (int y = 0; y < cv.h; ++y) {
-      const int sy = reflect_index(y - pad, rgb.height);
-      for (int x = 0; x < cv.w; ++x) {
-        const double psi = map.psi_continuous[std::size_t(sy) * rgb.width + std::size_t(xs[std::size_t(x)])];
-        const double t = std::clamp((psi - cfg.psi_min) / cfg.psi_step, 0.0, double(nb - 1));
-        const int i = std::max(0, std::min(int(std::floor(t)), nb - 2));
-        cell[std::size_t(y) * cv.w + x] = std::uint16_t(i);
-        frac[std::size_t(y) * cv.w + x] = nb > 1 ? float(t - i) : 0.0f;
+// reflect-padded canvas. Two layouts, chosen per image size by the transform cost model (never by
+// a timing, so the bytes do not depend on the machine or the thread count):
+//   frame  one transform per component over the whole canvas and one inverse per channel;
+//          components in fixed groups of two are transformed in parallel and their partial sums
+//          added in group order;
+//   tiles  overlap-save output tiles of T x T, each reading its window (the tile plus the basis
+//          radius on every side): per tile and channel, every component's transform and one
+//          inverse, all in one task whose buffers stay in the core's cache. Costs the windows'
+//          overlap, pays above ~1 MP and when the frame's few transforms would leave a core idle.
+struct LowRankInputs {
+  const PsfBasis& basis;
+  const Canvas& cv;
+  bool continuous;
+  int nb;                             // bins of the Psi grid
+  std::vector<std::uint16_t> cell;    // continuous: each canvas pixel's grid cell i (Psi in [i, i + 1])
+  std::vector<float> frac;            // ... and its position u in the cell
+};
+
+// Component k of channel c's coefficient per bin (table, nb entries) and, for continuous Psi, the
+// same with one sample of linear extrapolation at each end (2 p_0 - p_1, as
+// PsfBasis::coefficients_at) at offset 1 (ext, nb + 3 entries).
+void component_tables(const LowRankInputs& in, int c, int k, std::vector<float>& table, std::vector<float>& ext) {
+  const int nb = in.nb;
+  table.resize(std::size_t(nb));
+  for (std::size_t b = 0; b < table.size(); ++b) table[b] = float(in.basis.coefficients(c, int(b))[k]);
+  if (!in.continuous) return;
+  ext.resize(std::size_t(nb) + 3);
+  std::copy(table.begin(), table.end(), ext.begin() + 1);
+  ext[0] = nb > 1 ? 2 * table[0] - table[1] : table[0];
+  ext[std::size_t(nb) + 1] = nb > 1 ? 2 * table[std::size_t(nb) - 1] - table[std::size_t(nb) - 2] : table[0];
+  ext[std::size_t(nb) + 2] = ext[std::size_t(nb) + 1];
+}
+
+// dst(x - win.x0, y - win.y0) = I_c(x, y) a_k(Psi(x, y)) over the canvas rectangle win (row stride `stride`).
+void fill_weighted(const LowRankInputs& in, int c, const Rect& win, const std::vector<float>& table,
+                   const std::vector<float>& ext, float* dst, int stride) {
+  const Canvas& cv = in.cv;
+  const float* plane = cv.plane(c);
+  for (int y = win.y0; y < win.y1; ++y) {
+    float* row = dst + std::size_t(y - win.y0) * stride - win.x0;
+    const std::size_t o = std::size_t(y) * cv.w;
+    if (in.continuous)
+      for (int x = win.x0; x < win.x1; ++x) {
+        // Catmull-Rom between samples i and i + 1 (PsfBasis::coefficients_at).
+        float w[4];
+        catmull_rom_weights(in.frac[o + x], w);
+        const float* e = ext.data() + in.cell[o + x];
+        row[x] = (w[0] * e[0] + w[1] * e[1] + w[2] * e[2] + w[3] * e[3]) * plane[o + x];
       }
-    }
+    else
+      for (int x = win.x0; x < win.x1; ++x) row[x] = table[std::size_t(cv.bin[o + x])] * plane[o + x];
   }
-  const int nx = fft_size(cv.w), ny = fft_size(cv.h);
+}
+
+struct LowRankPlan {
+  int tile = 0, nx = 0, ny = 0, tiles_x = 1, tiles_y = 1;  // tile 0: the whole frame
+  double cost = 0;
+};
+
+// The cheaper layout by the transform cost model: `per_window` transforms (all components and
+// the inverses) per window, in n log n units. Measured with bench_imaging's BM_LowRankLayout
+// (thesis-kowa, R = 64, 0.5-4 MP): a tile task's window (<= 640^2) and its accumulator stay near
+// the core's cache, so tiles cost n log n; the frame layout pays fft_cost's out-of-cache penalty and
+// a quarter more for its partial spectra and their sum (at 0.5 MP it took 186 ms against 119 ms
+// for two 512 tiles, where plain n log n predicts 0.93x). A forced side (tile_px > 0) is taken as
+// it is; one at least the frame's size is the frame layout.
+LowRankPlan plan_lowrank(int W, int H, int R, int per_window, int tile_px) {
+  auto frame = [&] {
+    LowRankPlan p;
+    p.nx = fft_size(W + 2 * R), p.ny = fft_size(H + 2 * R);
+    p.cost = 1.25 * per_window * fft_cost(p.nx, p.ny);
+    return p;
+  };
+  auto tiled = [&](int T) {
+    LowRankPlan p;
+    p.tile = T;
+    p.nx = p.ny = fft_size(T + 2 * R);
+    p.tiles_x = (W + T - 1) / T, p.tiles_y = (H + T - 1) / T;
+    const double n = double(p.nx) * p.ny;
+    p.cost = double(p.tiles_x) * p.tiles_y * per_window * n * std::log2(n);
+    return p;
+  };
+  if (tile_px > 0) return tile_px >= std::max(W, H) ? frame() : tiled(tile_px);
+  LowRankPlan best = frame();
+  for (int T : {128, 192, 256, 384, 512}) {
+    if (T >= std::max(W, H)) break;
+    const LowRankPlan p = tiled(T);
+    if (p.cost < best.cost) best = p;
+  }
+  return best;
+}
+
+void lowrank_frame(const LowRankInputs& in, const LowRankPlan& plan, Image& out) {
+  const PsfBasis& basis = in.basis;
+  const Canvas& cv = in.cv;
+  const int nc = cv.channels, pad = cv.pad, nx = plan.nx, ny = plan.ny;
   constexpr int kGroup = 2;
   struct Task {
     int c, k0, k1;
@@ -829,43 +897,19 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
 #pragma omp parallel
   {
     std::unique_ptr<FftWorkspace> ws;
+    std::vector<float> table, ext;
 #pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < int(tasks.size()); ++t) {
       try {
         if (!ws) ws = std::make_unique<FftWorkspace>(nx, ny);
         const Task& T = tasks[std::size_t(t)];
-        const float* plane = cv.plane(T.c);
         auto& acc = partial[std::size_t(t)];
         acc.assign(ns, std::complex<float>(0, 0));
         float* re = ws->real();
         std::fill(re, re + ws->real_size(), 0.0f);
-        // Component k's coefficient per bin; for continuous Psi with one sample of linear
-        // extrapolation at each end (2 p_0 - p_1 below, as PsfBasis::coefficients_at), at offset 1.
-        std::vector<float> table(static_cast<std::size_t>(nb)), ext(static_cast<std::size_t>(nb) + 3);
         for (int k = T.k0; k < T.k1; ++k) {
-          for (std::size_t b = 0; b < table.size(); ++b) table[b] = float(basis.coefficients(T.c, int(b))[k]);
-          if (continuous) {
-            std::copy(table.begin(), table.end(), ext.begin() + 1);
-            ext[0] = nb > 1 ? 2 * table[0] - table[1] : table[0];
-            ext[std::size_t(nb) + 1] = nb > 1 ? 2 * table[std::size_t(nb) - 1] - table[std::size_t(nb) - 2] : table[0];
-            ext[std::size_t(nb) + 2] = ext[std::size_t(nb) + 1];
-          }
-          // The image weighted by component k's coefficient at each pixel's Psi.
-          for (int y = 0; y < cv.h; ++y) {
-            float* row = re + std::size_t(y) * nx;
-            const std::size_t o = std::size_t(y) * cv.w;
-            if (continuous)
-              for (int x = 0; x < cv.w; ++x) {
-                // Catmull-Rom between samples i and i + 1 (PsfBasis::coefficients_at).
-                const float u = frac[o + x];
-                float w[4];
-                catmull_rom_weights(u, w);
-                const float* e = ext.data() + cell[o + x];
-                row[x] = (w[0] * e[0] + w[1] * e[1] + w[2] * e[2] + w[3] * e[3]) * plane[o + x];
-              }
-            else
-              for (int x = 0; x < cv.w; ++x) row[x] = table[std::size_t(cv.bin[o + x])] * plane[o + x];
-          }
+          component_tables(in, T.c, k, table, ext);
+          fill_weighted(in, T.c, Rect{0, 0, cv.w, cv.h}, table, ext, re, nx);
           ws->forward(0);
           multiply_add(acc.data(), ws->spectrum(0), basis.spectrum(T.c, k, nx, ny)->data(), ns);
         }
@@ -890,7 +934,6 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
         if (tasks[t].c == c)
           for (std::size_t i = i0; i < std::min(ns, i0 + kChunk); ++i) acc[i] += partial[t][i];
     }
-  Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
 #pragma omp parallel for schedule(static)
   for (int c = 0; c < nc; ++c) {
     try {
@@ -901,18 +944,98 @@ Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis,
       ws.inverse(1);
       float* o = out.plane(c);
       // The frame lies `pad` inside the canvas: transform index = canvas position, no wrap reaches it.
-      for (int y = 0; y < rgb.height; ++y)
-        std::copy_n(ws.real() + std::size_t(y + pad) * nx + pad, rgb.width, o + std::size_t(y) * rgb.width);
+      for (int y = 0; y < out.height; ++y)
+        std::copy_n(ws.real() + std::size_t(y + pad) * nx + pad, out.width, o + std::size_t(y) * out.width);
     } catch (...) {
 #pragma omp critical
       err = std::current_exception();
     }
   }
   if (err) std::rethrow_exception(err);
+}
+
+void lowrank_tiles(const LowRankInputs& in, const LowRankPlan& plan, Image& out) {
+  const PsfBasis& basis = in.basis;
+  const Canvas& cv = in.cv;
+  const int nc = cv.channels, R = cv.pad, T = plan.tile, nx = plan.nx, ny = plan.ny;
+  const int ntiles = plan.tiles_x * plan.tiles_y;
+  const std::size_t ns = std::size_t(nx / 2 + 1) * ny;
+  std::exception_ptr err;
+#pragma omp parallel
+  {
+    std::unique_ptr<FftWorkspace> ws;
+    std::vector<float> table, ext;
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < ntiles * nc; ++t) {
+      try {
+        if (!ws) ws = std::make_unique<FftWorkspace>(nx, ny);
+        const int tile = t / nc, c = t % nc;
+        // Output tile [x0, x0 + tw) x [y0, y0 + th) of the frame; its window on the canvas starts at
+        // the same coordinates (canvas = frame + R) and is tw + 2R wide: transform index i + R is
+        // output pixel x0 + i, and the kernel's reach (<= R) never wraps into it (nx >= T + 2R).
+        const int x0 = (tile % plan.tiles_x) * T, y0 = (tile / plan.tiles_x) * T;
+        const int tw = std::min(T, out.width - x0), th = std::min(T, out.height - y0);
+        const Rect win{x0, y0, x0 + tw + 2 * R, y0 + th + 2 * R};
+        float* re = ws->real();
+        std::fill(re, re + ws->real_size(), 0.0f);
+        std::complex<float>* acc = ws->spectrum(1);
+        std::fill(acc, acc + ns, std::complex<float>(0, 0));
+        for (int k = 0; k < basis.rank(c); ++k) {
+          component_tables(in, c, k, table, ext);
+          fill_weighted(in, c, win, table, ext, re, nx);
+          ws->forward(0);
+          multiply_add(acc, ws->spectrum(0), basis.spectrum(c, k, nx, ny)->data(), ns);
+        }
+        ws->inverse(1);
+        float* o = out.plane(c);
+        for (int y = 0; y < th; ++y)
+          std::copy_n(ws->real() + std::size_t(y + R) * nx + R, tw, o + std::size_t(y0 + y) * out.width + x0);
+      } catch (...) {
+#pragma omp critical
+        err = std::current_exception();
+      }
+    }
+  }
+  if (err) std::rethrow_exception(err);
+}
+
+Image lowrank_linear(const Image& rgb, const PsiMap& map, const PsfBasis& basis, bool continuous, int tile_px,
+                     ImagingStats& st) {
+  const int pad = basis.radius(), nc = rgb.channels;
+  const Canvas cv = make_canvas(rgb, map, pad);
+  LowRankInputs in{basis, cv, continuous, basis.optics().config().psi_count(), {}, {}};
+  if (continuous) {
+    const std::size_t n = std::size_t(cv.w) * cv.h;
+    in.cell.resize(n);
+    in.frac.resize(n);
+    const CameraConfig& cfg = basis.optics().config();
+    const int nb = in.nb;
+    std::vector<int> xs(std::size_t(cv.w));
+    for (int x = 0; x < cv.w; ++x) xs[std::size_t(x)] = reflect_index(x - pad, rgb.width);
+#pragma omp parallel for schedule(static)
+    for (int y = 0; y < cv.h; ++y) {
+      const int sy = reflect_index(y - pad, rgb.height);
+      for (int x = 0; x < cv.w; ++x) {
+        const double psi = map.psi_continuous[std::size_t(sy) * rgb.width + std::size_t(xs[std::size_t(x)])];
+        const double t = std::clamp((psi - cfg.psi_min) / cfg.psi_step, 0.0, double(nb - 1));
+        const int i = std::max(0, std::min(int(std::floor(t)), nb - 2));
+        in.cell[std::size_t(y) * cv.w + x] = std::uint16_t(i);
+        in.frac[std::size_t(y) * cv.w + x] = nb > 1 ? float(t - i) : 0.0f;
+      }
+    }
+  }
+  int per_window = 0;
+  for (int c = 0; c < nc; ++c) per_window += basis.rank(c) + 1;
+  const LowRankPlan plan = plan_lowrank(rgb.width, rgb.height, pad, per_window, tile_px);
+  Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
+  if (plan.tile == 0) lowrank_frame(in, plan, out);
+  else lowrank_tiles(in, plan, out);
   st.algorithm = "lowrank";
+  st.tile_px = plan.tile;
+  st.tiles = plan.tiles_x * plan.tiles_y;
   st.tile_transforms = 0;
-  for (const Task& T : tasks) st.tile_transforms += T.k1 - T.k0;
   for (int c = 0; c < nc; ++c) {
+    st.tile_transforms += (long long)(st.tiles) * basis.rank(c);
     st.lowrank_components += basis.rank(c);
     st.lowrank_bound = std::max(st.lowrank_bound, continuous ? basis.continuous_error(c) : basis.bound(c));
   }
@@ -935,7 +1058,7 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     const double psf_s = since(t0);
     const auto t1 = Clock::now();
     ImagingStats st;
-    Image out = lowrank_linear(rgb, map, basis, opt.continuous_psi, st);
+    Image out = lowrank_linear(rgb, map, basis, opt.continuous_psi, opt.tile_px, st);
     st.occupied_bins = int(map.occupied_bins().size());
     st.pad_px = basis.radius();
     st.psf_seconds = psf_s;

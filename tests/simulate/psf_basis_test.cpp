@@ -84,8 +84,10 @@ CameraConfig small_kowa() {
   return c;
 }
 
-Image lowrank(const Image& rgb, const PsiMap& m, PsfCache& psfs, double tol, bool continuous, ImagingStats* st = nullptr) {
+Image lowrank(const Image& rgb, const PsiMap& m, PsfCache& psfs, double tol, bool continuous, ImagingStats* st = nullptr,
+              int tile_px = 0) {
   ImagingOptions o;
+  o.tile_px = tile_px;
   o.model = BlurModel::Linear;
   o.lowrank_tolerance = tol;
   o.continuous_psi = continuous;
@@ -175,6 +177,50 @@ TEST(PsfBasis, LowRankImagingWithinTheBoundOnAsymmetricKernels) {
   }
 }
 
+// The tiled layout (overlap-save windows, one task per tile and channel) against the direct sum and
+// against the whole-frame layout: tile sides that divide the frame and ones that leave a partial
+// last row and column, tiles smaller than the kernel, one-pixel frames; quantised and continuous.
+TEST(PsfBasis, TiledLowRankEqualsTheWholeFrame) {
+  // Quantised on the coma camera (asymmetric kernels: a window offset or flip by one pixel fails);
+  // continuous on the small thesis-kowa (the coma camera's continuous bound takes 126 slow PSFs).
+  const CameraConfig coma = coma_camera(), kowa = small_kowa();
+  const Optics coma_optics(coma), kowa_optics(kowa);
+  PsfCache coma_psfs(coma_optics), kowa_psfs(kowa_optics);
+  const double tol = 1e-5;
+  struct Case {
+    int w, h, tile;
+  };
+  int seed = 40;
+  for (const Case& cs : std::vector<Case>{{37, 29, 8}, {37, 29, 13}, {36, 24, 12}, {37, 29, 3}, {5, 1, 2}, {1, 1, 1}}) {
+    for (bool continuous : {false, true}) {
+      const CameraConfig& cfg = continuous ? kowa : coma;
+      PsfCache& psfs = continuous ? kowa_psfs : coma_psfs;
+      Image psi(cs.w, cs.h, 1);
+      Rng rng(std::uint64_t(seed++));
+      for (auto& v : psi.data) v = float(-4.0 + 14.0 * rng.uniform());
+      const PsiMap m = psi_map_from_psi(cfg, psi);
+      const Image rgb = random_rgb(cs.w, cs.h, std::uint64_t(seed++));
+      ImagingStats frame_st, tile_st;
+      const Image frame = lowrank(rgb, m, psfs, tol, continuous, &frame_st, 1 << 20);
+      const Image tiled = lowrank(rgb, m, psfs, tol, continuous, &tile_st, cs.tile);
+      EXPECT_EQ(frame_st.tile_px, 0);
+      const std::string what = std::to_string(cs.w) + "x" + std::to_string(cs.h) + " tile " + std::to_string(cs.tile) +
+                               (continuous ? " continuous" : " bins");
+      if (std::max(cs.w, cs.h) > cs.tile) {
+        EXPECT_EQ(tile_st.tile_px, cs.tile) << what;
+        EXPECT_EQ(tile_st.tiles, ((cs.w + cs.tile - 1) / cs.tile) * ((cs.h + cs.tile - 1) / cs.tile)) << what;
+      }
+      EXPECT_LE(max_abs_diff(tiled, frame), 1e-5 * peak(frame)) << what;
+      if (!continuous) {
+        const PsfBasis& basis = psfs.basis(tol);
+        double bound = 0;
+        for (int c = 0; c < 3; ++c) bound = std::max(bound, basis.bound(c));
+        EXPECT_LE(max_abs_diff(tiled, exact_bins(rgb, m, psfs)), bound * peak(rgb) + 1e-5 * peak(frame)) << what;
+      }
+    }
+  }
+}
+
 TEST(PsfBasis, ContinuousPsiAgainstTheExactPsfOfEveryPixel) {
   const CameraConfig cfg = small_kowa();
   const Optics optics(cfg);
@@ -238,14 +284,15 @@ TEST(PsfBasis, SameBytesWhateverTheThreadCountAndClearErrors) {
     for (int x = 0; x < 61; ++x) psi.at(x, y) = float(-4 + 14.0 * ((x * 7 + y * 3) % 61) / 61.0);
   const PsiMap m = psi_map_from_psi(cfg, psi);
   const Image rgb = random_rgb(61, 47, 31);
-  for (bool continuous : {false, true}) {
-    set_thread_count(1);
-    const Image one = lowrank(rgb, m, psfs, 1e-4, continuous);
-    set_thread_count(2);
-    const Image two = lowrank(rgb, m, psfs, 1e-4, continuous);
-    set_thread_count(0);
-    EXPECT_EQ(one.data, two.data) << (continuous ? "continuous" : "bins");
-  }
+  for (int tile : {0, 16})
+    for (bool continuous : {false, true}) {
+      set_thread_count(1);
+      const Image one = lowrank(rgb, m, psfs, 1e-4, continuous, nullptr, tile);
+      set_thread_count(2);
+      const Image two = lowrank(rgb, m, psfs, 1e-4, continuous, nullptr, tile);
+      set_thread_count(0);
+      EXPECT_EQ(one.data, two.data) << (continuous ? "continuous" : "bins") << " tile " << tile;
+    }
   ImagingOptions o;
   o.model = BlurModel::Occlusion;
   o.lowrank_tolerance = 1e-4;

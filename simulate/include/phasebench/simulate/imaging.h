@@ -23,8 +23,9 @@
 //           and kept in the PSF cache: cost that follows what each tile holds, for real depth maps
 //           whose bins each span the whole frame;
 //   lowrank (linear model, asked for by ImagingOptions::lowrank_tolerance) the PSF family as K
-//           components per channel, each convolved over the whole frame with the image weighted by
-//           its per-pixel coefficient: cost independent of the bins, and continuous Psi.
+//           components per channel, each convolved with the image weighted by its per-pixel
+//           coefficient, over the whole frame or in overlap-save tiles (cost model): cost
+//           independent of the bins, and continuous Psi.
 // Borders are reflective (reflect-101 padding by the largest kernel radius); convolution is
 // linear, never circular, where it is read. Work runs in parallel and is combined in a fixed order,
 // so the output does not depend on the thread count.
@@ -77,7 +78,9 @@ enum class ImagingAlgorithm { Auto, Layers, Tiles };
 struct ImagingOptions {
   BlurModel model = BlurModel::Occlusion;
   ImagingAlgorithm algorithm = ImagingAlgorithm::Auto;  // Auto: the cheaper by the cost model
-  int tile_px = 0;            // tiles: the tile side (0: chosen by the cost model)
+  // tiles and lowrank: the tile side (0: chosen by the cost model; lowrank: a side at least the
+  // frame's size transforms the whole frame).
+  int tile_px = 0;
   int scatter_max_pixels = 48;  // tiles, linear model: a bin with at most this many pixels in a tile is scattered directly
   // Layers whose largest kernel is at most this many pixels wide are convolved directly, larger
   // ones by FFT (the crossover measured by bench_imaging; 0 forces FFT everywhere).
@@ -98,7 +101,7 @@ struct ImagingStats {
   std::string algorithm;       // "layers", "tiles" or "lowrank"
   int lowrank_components = 0;  // lowrank: the basis's rank summed over the channels
   double lowrank_bound = 0;    // lowrank: the largest kernel L1 error over the channels (continuous: its sampled bound)
-  int tile_px = 0, tiles = 0;  // tiles: their side and count
+  int tile_px = 0, tiles = 0;  // tiles, lowrank: their side (lowrank 0: the whole frame) and count
   long long tile_transforms = 0, scattered_pixels = 0;  // tiles: forward transforms of layer windows; pixels scattered directly
   double psf_seconds = 0, blur_seconds = 0;
 };
