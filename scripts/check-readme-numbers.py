@@ -128,6 +128,15 @@ def speed(scene, key):
     return lambda: load("reports/imaging/speed/notes.json")["scenes"][scene][key]
 
 
+def size_speed(model, quarter_mp):
+    """Best time in seconds of BM_RealDepthSize (model 0 linear, 1 occlusion, 2 low-rank) at a size."""
+    def get():
+        runs = [b["real_time"] for b in load("reports/imaging/speed/bench_imaging_size.json")["benchmarks"]
+                if b.get("run_type") != "aggregate" and b["run_name"].startswith(f"BM_RealDepthSize/model:{model}/quarter_mp:{quarter_mp}/")]
+        return min(runs) / 1000.0
+    return get
+
+
 def rep(report, dataset, method, metric="psnr_db"):
     return lambda: lb_entry(load(f"reports/{report}/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
 
@@ -169,8 +178,12 @@ CHECKS = [
      [speed(s, "lowrank_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
     (r"\| occlusion \(tiles\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [speed(s, "occlusion_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
-    (r"is ([\d.]+)–([\d.]+)× the SciPy peer on maps whose bins spread over\s+the frame and ([\d.]+)× on the compact",
-     [speed("indoor", "speedup_lowrank_1"), speed("jittered", "speedup_lowrank_1"), speed("outdoor", "speedup_lowrank_1")], [0.05] * 3),
+    (r"is ([\d.]+)–([\d.]+)× the SciPy\s+peer on all five real maps",
+     [speed("outdoor", "speedup_lowrank_1"), speed("jittered", "speedup_lowrank_1")], [0.05] * 2),
+    (r"met by the low-rank path on all five maps \(([\d.]+)–([\d.]+)× at 1 thread",
+     [speed("outdoor", "speedup_lowrank_1"), speed("jittered", "speedup_lowrank_1")], [0.05] * 2),
+    (r"at 0\.25 / 0\.5 / 1 / 2 / 4 MP: exact linear\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, low-rank 1e-4 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, occlusion\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s",
+     [size_speed(m, q) for m in (0, 2, 1) for q in (1, 2, 4, 8, 16)], [0.005] * 15),
     (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
      [t2("sparse", "raw-demosaiced", "psnr_db"), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[0],
       lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim")],

@@ -11,12 +11,15 @@ Standard library only. Reproduce (2 cores, quiet machine; about 10 min):
   build/release/benchmark/export_imaging_case benchmark/data/render-outdoor-depth.exr /tmp/case-jittered --jitter 0.03
   for m in place-yard place-kitchen render-outdoor render-indoor jittered; do for i in 1 2 3 4 5; do
     /usr/bin/python3 benchmark/peers/scipy_layers.py /tmp/case-$m --threads 1; done; done > reports/imaging/speed/scipy_peer.jsonl
-  build/release/benchmark/bench_imaging --benchmark_filter='BM_RealDepthLowRank/tolerance_digits:4/continuous:0/' \
+  build/release/benchmark/bench_imaging --benchmark_filter='BM_RealDepthLowRank/' \
       --benchmark_repetitions=5 --benchmark_format=json --benchmark_out=reports/imaging/speed/bench_imaging_lowrank.json
   scripts/imaging-speed-summary.py reports/imaging/speed
 Time against image size: bench_imaging --benchmark_filter=BM_RealDepthSize --benchmark_repetitions=2
 --benchmark_format=json --benchmark_out=reports/imaging/speed/bench_imaging_size.json (not summarised here).
-(the second bench file re-measures the low-rank cases after the channel sums were spread over the threads.)
+(the second bench file re-measures all low-rank cases, 2026-12-17, after the low-rank path got its overlap-save
+tiles: BM_RealDepthLowRank/ with --benchmark_repetitions=5; the later file's numbers replace the first's.)
+Low-rank layout against tile side, threads and size: bench_imaging --benchmark_filter=BM_LowRankLayout
+--benchmark_format=json --benchmark_out=reports/imaging/speed/lowrank_layout.json (not summarised here).
 """
 import json
 import os
@@ -31,17 +34,20 @@ PEER_CASE = {"outdoor": "render-outdoor", "indoor": "render-indoor", "jittered":
 
 def main():
     out = sys.argv[1]
-    # Every bench_imaging*.json in the folder (a case re-measured in a later file: the best of all).
+    # Every bench_imaging*.json in the folder, in name order (a case re-measured in a later file: that file's best).
     files = sorted(f for f in os.listdir(out)
                    if f.startswith("bench_imaging") and f.endswith(".json") and not f.endswith("_size.json"))
     benches = [json.load(open(os.path.join(out, f))) for f in files]
     bench = benches[0]
     best = {}
-    for b in (b for bj in benches for b in bj["benchmarks"]):
-        if b.get("run_type") == "aggregate":
-            continue
-        key = re.sub(r"/min_time:.*$", "", b["run_name"])
-        best[key] = min(best.get(key, 1e18), b["real_time"] / 1000.0)
+    for bj in benches:
+        mine = {}
+        for b in bj["benchmarks"]:
+            if b.get("run_type") == "aggregate":
+                continue
+            key = re.sub(r"/min_time:.*$", "", b["run_name"])
+            mine[key] = min(mine.get(key, 1e18), b["real_time"] / 1000.0)
+        best.update(mine)  # a case re-measured in a later file: the later file's best
     peer = {}
     for line in open(os.path.join(out, "scipy_peer.jsonl")):
         j = json.loads(line)
