@@ -189,6 +189,23 @@ TEST(Harness, SuiteValidationNamesTheField) {
                      {"references", {{{"dataset", "x"}, {"task", "restore"}, {"method", "m"}, {"source", "s"}, {"psnr_db", "25"}}}}})
                 .find("suite.references[0].psnr_db: must be a number"),
             std::string::npos);
+  // A method's datasets: names of the suite's datasets, checked before anything runs.
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}, {"datasets", json::array({"y"})}}}}})
+                .find("suite.methods[0].datasets[0]: \"y\" is not one of the suite's datasets"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}, {"datasets", json::array()}}}}})
+                .find("suite.methods[0].datasets: must be a non-empty array"),
+            std::string::npos);
+  EXPECT_NE(message({{"datasets", ds}, {"methods", {{{"method", "demosaic"}, {"datasets", json::array({3})}}}}})
+                .find("suite.methods[0].datasets[0]: must be a dataset name"),
+            std::string::npos);
+  const Suite ok = parse_suite({{"datasets", {{{"dir", "out/x"}}, {{"dir", "out/z"}}}},
+                                {"methods", {{{"method", "demosaic"}, {"datasets", json::array({"z"})}}, {{"method", "omp"}}}}});
+  EXPECT_FALSE(ok.methods[0].contains("datasets"));  // a harness field, not the method's option
+  EXPECT_FALSE(ok.runs_on(0, "x"));
+  EXPECT_TRUE(ok.runs_on(0, "z"));
+  EXPECT_TRUE(ok.runs_on(1, "x"));
+  EXPECT_TRUE(ok.runs_on(1, "z"));
 }
 
 // The hard-case suite through every built-in method, and the external example on three items: no
@@ -277,10 +294,19 @@ TEST(Harness, DiffractionCeilingIsAboveTheMethodsOnEveryItem) {
   write_text_atomic(out / "spec.json", json({{"kind", "uniform"}, {"sources", {"shared:natural"}}, {"psi", {0, 8}}, {"seed", 2}}).dump());
   json suite = {{"name", "ceiling"},
                 {"datasets", {{{"dir", (out / "data").string()}, {"spec", (out / "spec.json").string()}, {"limit", 4}}}},
-                {"methods", {{{"method", "demosaic"}}, {{"method", "wiener-psi"}}, {{"method", "diffraction-ceiling"}}}},
+                {"methods", {{{"method", "demosaic"}}, {{"method", "wiener-psi"}}, {{"method", "diffraction-ceiling"}},
+                             // runs on no dataset of this run: never scored, not listed as skipped
+                             {{"method", "omp"}}}},
                 {"timing", {{"warmup", 0}, {"repetitions", 1}}}};
-  const RunSummary s = run_suite(parse_suite(suite), out / "run");
+  suite["datasets"].push_back({{"dir", (out / "elsewhere").string()}, {"spec", (out / "spec.json").string()}, {"limit", 1}});
+  suite["methods"][3]["datasets"] = json::array({"elsewhere"});
+  Suite parsed = parse_suite(suite);
+  parsed.datasets.pop_back();  // the filter names a dataset the run no longer has: omp runs nowhere
+  const RunSummary s = run_suite(parsed, out / "run");
   EXPECT_EQ(s.items_failed, 0u);
+  const json lb = json::parse(read_text_file(out / "run" / "leaderboard.json"));
+  for (const auto& e : lb["entries"]) EXPECT_NE(e["method"], "omp") << "a method ran on a dataset the suite did not give it";
+  EXPECT_TRUE(lb["skipped"].empty());
   const auto psnr = psnr_by_item(out / "run" / "results.jsonl");
   ASSERT_EQ(psnr.size(), 4u);
   for (const auto& [item, m] : psnr) {

@@ -164,6 +164,7 @@ RunResult run_methods(const Suite& suite, const fs::path& out) {
     std::vector<Sample> samples(shown);
     for (std::size_t s = 0; s < shown; ++s) samples[s] = {ds, items[s].id, truths[s].aif, truths[s].psi, {}};
     for (std::size_t mi = 0; mi < suite.methods.size(); ++mi) {
+      if (!suite.runs_on(mi, ds)) continue;  // the suite gave this method other datasets
       std::unique_ptr<methods::Method> method = methods::make_method(suite.methods[mi], "suite.methods[" + std::to_string(mi) + "]");
       if (const std::string why = method->unsuitable(info.camera); !why.empty()) {
         res.skipped.push_back({{"dataset", ds}, {"method", method->id()}, {"reason", why}});

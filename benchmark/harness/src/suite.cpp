@@ -1,5 +1,6 @@
 #include "phasebench/benchmark/suite.h"
 
+#include <algorithm>
 #include <set>
 
 #include "phasebench/core/error.h"
@@ -36,9 +37,24 @@ Suite parse_suite(const json& j) {
   std::set<std::string> ids;
   for (std::size_t i = 0; i < ms->size(); ++i) {
     const std::string where = "suite.methods[" + std::to_string(i) + "]";
-    const auto m = methods::make_method((*ms)[i], where);  // every option checked now, not after hours of scoring
+    json spec = (*ms)[i];
+    std::vector<std::string> only;
+    if (spec.is_object() && spec.contains("datasets")) {
+      const json& d = spec["datasets"];
+      if (!d.is_array() || d.empty()) config_fail(where + ".datasets", "must be a non-empty array of the suite's dataset names");
+      for (std::size_t k = 0; k < d.size(); ++k) {
+        const std::string at = where + ".datasets[" + std::to_string(k) + "]";
+        if (!d[k].is_string()) config_fail(at, "must be a dataset name (a string)");
+        const std::string n = d[k].get<std::string>();
+        if (!names.count(n)) config_fail(at, "\"" + n + "\" is not one of the suite's datasets");
+        only.push_back(n);
+      }
+      spec.erase("datasets");
+    }
+    const auto m = methods::make_method(spec, where);  // every option checked now, not after hours of scoring
     if (!ids.insert(m->id()).second) config_fail(where + ".id", "\"" + m->id() + "\" is used twice (give each an id)");
-    s.methods.push_back((*ms)[i]);
+    s.methods.push_back(spec);
+    s.method_datasets.push_back(std::move(only));
   }
   if (auto t = f.object("timing")) {
     s.warmup = t->integer("warmup", 0, 100, 1);
@@ -76,6 +92,12 @@ Suite parse_suite(const json& j) {
 Suite load_suite(const fs::path& file) {
   if (!fs::exists(file)) throw UsageError("suite " + file.string() + ": no such file");
   return parse_suite(load_json_file(file.string()));
+}
+
+bool Suite::runs_on(std::size_t method, const std::string& dataset) const {
+  if (method >= method_datasets.size() || method_datasets[method].empty()) return true;
+  const auto& d = method_datasets[method];
+  return std::find(d.begin(), d.end(), dataset) != d.end();
 }
 
 }  // namespace phasebench::bench

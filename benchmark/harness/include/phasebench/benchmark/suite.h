@@ -24,6 +24,11 @@ struct Suite {
   std::string name, description;
   std::vector<SuiteDataset> datasets;
   std::vector<nlohmann::json> methods;  // registry specs: {"method", "id", options...}
+  // Per method (parallel to `methods`): the suite datasets it runs on, from the method entry's
+  // optional "datasets" (a harness field, removed from the registry spec); empty: all of them.
+  // For a model made for one camera in a suite that holds several.
+  std::vector<std::vector<std::string>> method_datasets;
+  bool runs_on(std::size_t method, const std::string& dataset) const;
   int warmup = 1, repetitions = 3;
   std::uint64_t seed = 1;
   int samples = 1;  // items per dataset shown as pictures in the report
