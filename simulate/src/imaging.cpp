@@ -171,8 +171,12 @@ void check_inputs(const Image& rgb, const PsiMap& map, const Optics& optics) {
   if (map.width != rgb.width || map.height != rgb.height)
     throw UsageError("coded image: the Psi map is " + std::to_string(map.width) + "x" + std::to_string(map.height) +
                      ", the image " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height));
-  for (float v : rgb.data)
-    if (!std::isfinite(v)) throw UsageError("coded image: the RGB image holds NaN or infinite values");
+  const std::ptrdiff_t n = std::ptrdiff_t(rgb.data.size());
+  const float* d = rgb.data.data();
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+  for (std::ptrdiff_t i = 0; i < n; ++i) bad |= !std::isfinite(d[i]);
+  if (bad) throw UsageError("coded image: the RGB image holds NaN or infinite values");
 }
 
 // One layer's contribution on its output region (canvas coordinates, inside the frame).
@@ -960,6 +964,12 @@ void lowrank_tiles(const LowRankInputs& in, const LowRankPlan& plan, Image& out)
   const int nc = cv.channels, R = cv.pad, T = plan.tile, nx = plan.nx, ny = plan.ny;
   const int ntiles = plan.tiles_x * plan.tiles_y;
   const std::size_t ns = std::size_t(nx / 2 + 1) * ny;
+  // Tasks (tile, channel), the channels of larger rank first (longest first: two 512 tiles of a
+  // 1024 x 512 frame are six tasks of 10-13 transforms, which in channel order leave a core idle
+  // for the last two). Each task writes only its own tile of one plane: the order changes no byte.
+  std::vector<int> order(static_cast<std::size_t>(nc));
+  for (int c = 0; c < nc; ++c) order[std::size_t(c)] = c;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return basis.rank(a) > basis.rank(b); });
   std::exception_ptr err;
 #pragma omp parallel
   {
@@ -969,7 +979,7 @@ void lowrank_tiles(const LowRankInputs& in, const LowRankPlan& plan, Image& out)
     for (int t = 0; t < ntiles * nc; ++t) {
       try {
         if (!ws) ws = std::make_unique<FftWorkspace>(nx, ny);
-        const int tile = t / nc, c = t % nc;
+        const int tile = t % ntiles, c = order[std::size_t(t / ntiles)];
         // Output tile [x0, x0 + tw) x [y0, y0 + th) of the frame; its window on the canvas starts at
         // the same coordinates (canvas = frame + R) and is tw + 2R wide: transform index i + R is
         // output pixel x0 + i, and the kernel's reach (<= R) never wraps into it (nx >= T + 2R).
