@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Trains the four shipped LISTA models (models/lista/*) from configs/lista/*.json: uniform Psi = 8
+# Trains the shipped LISTA models (models/lista/*) from configs/lista/*.json: uniform Psi = 8
 # (Table 2 conditions) and blind Psi in [0, 8], T = 4 and T = 8, and T = 4 with the FPGA's 4:2:2 YCbCr output. Builds the natural-image training
 # sets first (../shared/data/natural only: every Kodak image stays held out). Resumable: rerun after
 # a kill and each model continues from its last finished epoch (out/train/*.checkpoint.pt).
+# By default the five thesis-kowa models; name t4-table2 t8-table2 for the thesis-table2 ones, which
+# also train on the 60 fcn-preset renders (run `phasebench render --preset fcn --count 60 --out
+# out/render-fcn` first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
