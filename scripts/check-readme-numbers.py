@@ -137,6 +137,14 @@ def size_speed(model, quarter_mp):
     return get
 
 
+def ltd(pair, key="mean_db", index=None):
+    """reports/lista/training-data: a paired difference's mean or an end of its interval."""
+    def get():
+        v = load("reports/lista/training-data/notes.json")["paired_differences"][pair][key]
+        return v if index is None else v[index]
+    return get
+
+
 def rep(report, dataset, method, metric="psnr_db"):
     return lambda: lb_entry(load(f"reports/{report}/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
 
@@ -171,6 +179,22 @@ CHECKS = [
     (r"\(`t8-psi8`\) is the method that is good at Ψ = 8 and bad at Ψ = 0: ([\d.]+) dB at 8, ([\d.]+) at 0, below the raw\n\(([\d.]+)\)",
      [by_psi("dof", "kodak-dof", "lista-t8-psi8", 8), by_psi("dof", "kodak-dof", "lista-t8-psi8", 0), by_psi("dof", "kodak-dof", "demosaic", 0)],
      [0.05] * 3),
+    (r"thesis-table2, whose raw matches the thesis's: ([\d.]+) against 22\.63 dB\)\nthe LISTA models made for it lead the blind methods: T = 4 ([\d.]+) dB / ([\d.]+) \(the thesis 25\.86 / 0\.81\),\nT = 8 ([\d.]+) \(26\.16\), blind OMP ([\d.]+) \(25\.80\); the diffraction ceiling there is ([\d.]+) dB",
+     [lbm("kodak-uniform-psi8-table2", "demosaic", "psnr_db"), lbm("kodak-uniform-psi8-table2", "lista-t4-table2", "psnr_db"),
+      lbm("kodak-uniform-psi8-table2", "lista-t4-table2", "ssim"), lbm("kodak-uniform-psi8-table2", "lista-t8-table2", "psnr_db"),
+      lbm("kodak-uniform-psi8-table2", "omp-blind", "psnr_db"), lbm("kodak-uniform-psi8-table2", "diffraction-ceiling", "psnr_db")],
+     [0.005, 0.005, 0.0005, 0.005, 0.005, 0.005]),
+    # LISTA's training data (issue 16; scripts/lista-training-data.py).
+    (r"gains T = 4 \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB and T = 8 \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB over the same recipe on\nthe natural images alone, on (\d+) of 16 images",
+     [ltd("lista-t4-renders60 - lista-t4-natural"), ltd("lista-t4-renders60 - lista-t4-natural", "ci95", 0),
+      ltd("lista-t4-renders60 - lista-t4-natural", "ci95", 1), ltd("lista-t8-renders60 - lista-t8-natural"),
+      ltd("lista-t8-renders60 - lista-t8-natural", "ci95", 0), ltd("lista-t8-renders60 - lista-t8-natural", "ci95", 1),
+      ltd("lista-t4-renders60 - lista-t4-natural", "better_items")], [0.005] * 6 + [0]),
+    (r"scores −([\d.]+) \[−([\d.]+),\n−([\d.]+)\] dB against the 60 at all of theirs\. T = 8 is still no better than T = 4 \(−([\d.]+) \[−([\d.]+), −([\d.]+)\]",
+     [lambda: -ltd("lista-t4-renders180 - lista-t4-renders60")(), lambda: -ltd("lista-t4-renders180 - lista-t4-renders60", "ci95", 0)(),
+      lambda: -ltd("lista-t4-renders180 - lista-t4-renders60", "ci95", 1)(), lambda: -ltd("lista-t8-renders60 - lista-t4-renders60")(),
+      lambda: -ltd("lista-t8-renders60 - lista-t4-renders60", "ci95", 0)(), lambda: -ltd("lista-t8-renders60 - lista-t4-renders60", "ci95", 1)()],
+     [0.005] * 6),
     # Coded-image speed (issue 19; scripts/imaging-speed-summary.py).
     (r"\| SciPy per-bin bounding box \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [speed(s, "scipy_1") for s in ("outdoor", "indoor", "jittered", "yard", "kitchen")], [0.005] * 5),
