@@ -19,6 +19,7 @@ endfunction()
 phasebench_bench(bench_metrics suites/bench_metrics.cpp)
 phasebench_bench(bench_optics suites/bench_optics.cpp)
 phasebench_bench(bench_imaging suites/bench_imaging.cpp)
+target_link_libraries(bench_imaging PRIVATE PkgConfig::FFTW3)  # BM_FftR2c: the raw transform the imaging paths are measured against
 target_compile_definitions(bench_imaging PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}"
   PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}")
 phasebench_bench(bench_baseline suites/bench_baseline.cpp)

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+
+#include <fftw3.h>
 #include <mutex>
 
 #include "bench_texture.h"
@@ -86,7 +88,39 @@ const RealScene& real_scene(int which) {
   });
   return s[which];
 }
+// The outdoor map and the texture resampled (nearest) to `mp` megapixels, 2:1.
+RealScene resampled_outdoor(double mp) {
+  const RealScene& base = real_scene(0);
+  const int w = int(std::lround(std::sqrt(mp * 1e6 * 2))), h = w / 2;
+  Image psi(w, h, {"Psi"});
+  const Image bp = psi_image(camera(), base.map);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
+  return {texture(w, h), psi_map_from_psi(camera(), psi)};
+}
+
 }  // namespace
+
+// One FFTW r2c transform (single precision, FFTW_ESTIMATE, as simulate/fft.cpp plans them) of an
+// nx x ny frame, repeated on the same buffers (hot cache): the throughput the imaging paths are
+// compared with in the README (GFLOP/s counting 2.5 N log2 N).
+static void BM_FftR2c(benchmark::State& st) {
+  const int nx = int(st.range(0)), ny = int(st.range(1));
+  float* re = fftwf_alloc_real(std::size_t(nx) * ny);
+  fftwf_complex* sp = fftwf_alloc_complex(std::size_t(nx / 2 + 1) * ny);
+  for (std::size_t i = 0; i < std::size_t(nx) * ny; ++i) re[i] = float(i % 7);
+  const fftwf_plan plan = fftwf_plan_dft_r2c_2d(ny, nx, re, sp, FFTW_ESTIMATE);
+  for (auto _ : st) {
+    fftwf_execute(plan);
+    benchmark::ClobberMemory();
+  }
+  const double n = double(nx) * ny;
+  st.counters["GFLOP/s"] = benchmark::Counter(2.5 * n * std::log2(n) * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  fftwf_destroy_plan(plan);
+  fftwf_free(sp);
+  fftwf_free(re);
+}
+BENCHMARK(BM_FftR2c)->Args({512, 512})->Args({640, 640})->Args({1152, 640})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Real depth: model (0 linear, 1 occlusion), algorithm (0 auto, 1 layers, 2 tiles), threads, scene
 // (0 outdoor, 1 indoor). PSFs and the kernels' spectra are cached across iterations (a dataset build
@@ -134,15 +168,9 @@ BENCHMARK(BM_RealDepthLowRank)->ArgsProduct({{3, 4, 5}, {0, 1}, {1, 2}, {0, 1, 2
 // size; model 0 linear, 1 occlusion (automatic algorithm), 2 linear through the low-rank basis (1e-4); 2 threads.
 static void BM_RealDepthSize(benchmark::State& st) {
   set_thread_count(2);
-  const RealScene& base = real_scene(0);
-  const double mp = double(st.range(1)) / 4.0;
-  const int w = int(std::lround(std::sqrt(mp * 1e6 * 2))), h = w / 2;
-  Image psi(w, h, {"Psi"});
-  const Image bp = psi_image(camera(), base.map);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
-  const PsiMap m = psi_map_from_psi(camera(), psi);
-  const Image rgb = texture(w, h);
+  const RealScene sc = resampled_outdoor(double(st.range(1)) / 4.0);
+  const Image& rgb = sc.rgb;
+  const PsiMap& m = sc.map;
   static PsfCache psfs(optics());  // PSFs and the low-rank basis shared by the sizes (spectra are per size)
   ImagingOptions opt;
   opt.model = st.range(0) == 1 ? BlurModel::Occlusion : BlurModel::Linear;
@@ -150,7 +178,7 @@ static void BM_RealDepthSize(benchmark::State& st) {
   ImagingStats stats;
   form_coded_image(rgb, m, psfs, opt, &stats);
   for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(rgb, m, psfs, opt, &stats));
-  st.counters["megapixels"] = double(w) * h / 1e6;
+  st.counters["megapixels"] = double(rgb.width) * rgb.height / 1e6;
   st.counters["bins"] = stats.occupied_bins;
   st.counters["tile_px"] = stats.tile_px;
   st.SetLabel(to_string(opt.model) + ", " + stats.algorithm);
@@ -163,15 +191,9 @@ BENCHMARK(BM_RealDepthSize)->ArgsProduct({{0, 1, 2}, {1, 2, 4, 8, 16}})->ArgName
 // BM_RealDepthSize), 1e-4, quantised Psi.
 static void BM_LowRankLayout(benchmark::State& st) {
   set_thread_count(int(st.range(1)));
-  const RealScene& base = real_scene(0);
-  const double mp = double(st.range(2)) / 4.0;
-  const int w = int(std::lround(std::sqrt(mp * 1e6 * 2))), h = w / 2;
-  Image psi(w, h, {"Psi"});
-  const Image bp = psi_image(camera(), base.map);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) psi.at(x, y) = bp.at(x * bp.width / w, y * bp.height / h);
-  const PsiMap m = psi_map_from_psi(camera(), psi);
-  const Image rgb = texture(w, h);
+  const RealScene sc = resampled_outdoor(double(st.range(2)) / 4.0);
+  const Image& rgb = sc.rgb;
+  const PsiMap& m = sc.map;
   static PsfCache psfs(optics());
   ImagingOptions opt;
   opt.model = BlurModel::Linear;
@@ -180,7 +202,7 @@ static void BM_LowRankLayout(benchmark::State& st) {
   ImagingStats stats;
   form_coded_image(rgb, m, psfs, opt, &stats);
   for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(rgb, m, psfs, opt, &stats));
-  st.counters["megapixels"] = double(w) * h / 1e6;
+  st.counters["megapixels"] = double(rgb.width) * rgb.height / 1e6;
   st.counters["tile_px"] = stats.tile_px;
   st.counters["tiles"] = stats.tiles;
 }
