@@ -10,7 +10,17 @@ the learned and clear apertures against the fixed mask (the thesis: learned 5-10
 
   scripts/fcn-compare-masks.py [--skip-evaluate]
 
-Writes models/fcn/NAME/validation/ (fcn evaluate) and reports/fcn/mask_comparison.{json,md}."""
+Writes models/fcn/NAME/validation/ (fcn evaluate) and reports/fcn/mask_comparison.{json,md}.
+
+Any other comparison on one set of held-out scenes: --model LABEL=MODEL_DIR[@IMAGES_DIR] (repeated;
+IMAGES_DIR defaults to the set the model was trained with, so an older model can be scored on a newer
+set's held-out scenes imaged through its own camera), --reference LABEL (default the first) and
+--out DIR, which then holds DIR/LABEL/ (fcn evaluate) and DIR/comparison.{json,md}, e.g. the
+180-scene retrain (README "FCN depth"):
+
+  scripts/fcn-compare-masks.py --out reports/fcn/compare-180 \
+    --model fixed-180=models/fcn/fixed-mask-180 --model learned60-180=models/fcn/learned60-mask-180 \
+    --model fixed-60=models/fcn/fixed-mask@out/fcn-work/fixed-mask-180/images-<hash> ..."""
 import argparse, json, os, random, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -36,33 +46,54 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-evaluate", action="store_true", help="use the validation/evaluation.json already written")
     ap.add_argument("--resamples", type=int, default=10000)
+    ap.add_argument("--model", action="append", default=[], metavar="LABEL=MODEL_DIR[@IMAGES_DIR]")
+    ap.add_argument("--reference", help="the label the others are compared with (default: fixed, or the first --model)")
+    ap.add_argument("--out", help="folder for the evaluations and comparison.{json,md} (required with --model)")
     a = ap.parse_args()
-    evs, names = {}, []
-    for label, name in MODELS:
-        mdir = os.path.join(ROOT, "models", "fcn", name)
+    entries = []  # (label, model dir relative to ROOT, images dir or None, validation dir)
+    if a.model:
+        if not a.out:
+            sys.exit("compare masks: --out is required with --model")
+        for m in a.model:
+            label, sep, rest = m.partition("=")
+            if not sep or not label or not rest:
+                sys.exit(f"compare masks: --model {m!r}: expected LABEL=MODEL_DIR[@IMAGES_DIR]")
+            mdir, _, images = rest.partition("@")
+            entries.append((label, mdir, images or None, os.path.join(a.out, label)))
+        reference = a.reference or entries[0][0]
+    else:
+        entries = [(label, os.path.join("models", "fcn", name), None, os.path.join("models", "fcn", name, "validation"))
+                   for label, name in MODELS]
+        reference = a.reference or "fixed"
+    evs, names, model_of, images_of = {}, [], {}, {}
+    for label, mrel, images, vrel in entries:
+        mdir = os.path.join(ROOT, mrel)
         if not os.path.exists(os.path.join(mdir, "training.json")):
-            print(f"compare masks: {name} not trained, skipped")
+            if a.model:
+                sys.exit(f"compare masks: {mrel} has no training.json")
+            print(f"compare masks: {mrel} not trained, skipped")
             continue
         tr = json.load(open(os.path.join(mdir, "training.json")))
-        images = tr["fcn"]["images_set"]["dir"]
-        val = os.path.join(mdir, "validation")
+        images = images or tr["fcn"]["images_set"]["dir"]
+        model_of[label], images_of[label] = mrel, images
+        val = os.path.join(ROOT, vrel)
         if not a.skip_evaluate:
             r = subprocess.run([B, "--log-level", "warn", "fcn", "evaluate", "--model", mdir, "--images", os.path.join(ROOT, images),
                                 "--split", "test", "--out", val], cwd=ROOT)
             if r.returncode:
-                sys.exit(f"compare masks: fcn evaluate {name} failed")
+                sys.exit(f"compare masks: fcn evaluate {mrel} failed")
         evs[label] = json.load(open(os.path.join(val, "evaluation.json")))
         names.append(label)
-    if "fixed" not in evs:
-        sys.exit("compare masks: the fixed-mask model is the reference and is missing")
+    if reference not in evs:
+        sys.exit(f"compare masks: the reference {reference} is missing")
     scenes = {k: per_scene(v) for k, v in evs.items()}
-    ids = sorted(scenes["fixed"])
+    ids = sorted(scenes[reference])
     for k in names:
         if sorted(scenes[k]) != ids:
-            sys.exit(f"compare masks: {k} was validated on other scenes than the fixed mask")
+            sys.exit(f"compare masks: {k} was validated on other scenes than {reference}")
     rng = random.Random(1)
     mad = {k: [] for k in names}
-    rel = {k: [] for k in names if k != "fixed"}
+    rel = {k: [] for k in names if k != reference}
     full = {k: sum(scenes[k][s][0] for s in ids) / sum(scenes[k][s][1] for s in ids) for k in names}
     for _ in range(a.resamples):
         pick = [rng.choice(ids) for _ in ids]
@@ -70,37 +101,47 @@ def main():
         for k in names:
             mad[k].append(m[k])
         for k in rel:
-            rel[k].append(100 * (m[k] - m["fixed"]) / m["fixed"])
-    res = {"command": "scripts/fcn-compare-masks.py", "held_out_scenes": len(ids),
-           "items": len(evs["fixed"]["items"]), "bootstrap": {"over": "held-out scenes", "resamples": a.resamples, "seed": 1},
+            rel[k].append(100 * (m[k] - m[reference]) / m[reference])
+    command = "scripts/fcn-compare-masks.py" + "".join(f" --model {m}" for m in a.model) + (f" --out {a.out}" if a.out else "")
+    res = {"command": command, "held_out_scenes": len(ids),
+           "items": len(evs[reference]["items"]), "bootstrap": {"over": "held-out scenes", "resamples": a.resamples, "seed": 1},
            "models": {}}
-    for label, name in MODELS:
-        if label not in evs:
-            continue
+    if a.model:
+        res["reference"] = reference
+    change_key = f"change_vs_{reference}_percent"
+    for label in names:
         e = evs[label]
-        row = {"model": "models/fcn/" + name, "mad_psi_continuous": full[label],
+        row = {"model": model_of[label], "mad_psi_continuous": full[label],
                "mad_psi_ci95": [pct(mad[label], 0.025), pct(mad[label], 0.975)],
                "mad_psi_discrete": e["mad_psi_discrete"], "top1": e["top1"], "within1": e["within1"],
                "mape_percent_continuous": e.get("mape_percent_continuous"), "mad_psi_textured": e["mad_psi_textured"],
                "mad_psi_textureless": e["mad_psi_textureless"], "mad_psi_edge": e["mad_psi_edge"],
                "mad_psi_interior": e["mad_psi_interior"]}
+        if a.model:
+            row["images"] = images_of[label]
         if label in rel:
-            row["change_vs_fixed_percent"] = {"mean": 100 * (full[label] - full["fixed"]) / full["fixed"],
+            row[change_key] = {"mean": 100 * (full[label] - full[reference]) / full[reference],
                                               "ci95": [pct(rel[label], 0.025), pct(rel[label], 0.975)]}
         res["models"][label] = row
-    os.makedirs(os.path.join(ROOT, "reports", "fcn"), exist_ok=True)
-    open(os.path.join(ROOT, "reports", "fcn", "mask_comparison.json"), "w").write(json.dumps(res, indent=1) + "\n")
-    lines = [f"# FCN: learned vs fixed mask vs clear aperture ({len(ids)} held-out scenes, {res['items']} frames)", "",
-             "`scripts/fcn-compare-masks.py`; 95 % intervals: paired bootstrap over held-out scenes.", "",
-             "| aperture | MAD Ψ (continuous) [95 %] | change vs fixed [95 %] | top-1 | ±1 | MAPE | MAD textured / textureless | MAD edge / interior |",
+    out_dir = os.path.join(ROOT, a.out) if a.out else os.path.join(ROOT, "reports", "fcn")
+    stem = "comparison" if a.out else "mask_comparison"
+    os.makedirs(out_dir, exist_ok=True)
+    title = "several models on the same held-out scenes" if a.model else "learned vs fixed mask vs clear aperture"
+    lines = [f"# FCN: {title} ({len(ids)} held-out scenes, {res['items']} frames)", "",
+             f"`{command}`; 95 % intervals: paired bootstrap over held-out scenes" + (f"; reference: {reference}." if a.model else "."), "",
+             f"| {'model' if a.model else 'aperture'} | MAD Ψ (continuous) [95 %] | change vs {reference} [95 %] | top-1 | ±1 | MAPE | MAD textured / textureless | MAD edge / interior |",
              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, row in res["models"].items():
-        ch = row.get("change_vs_fixed_percent")
+        ch = row.get(change_key)
         chs = f"{ch['mean']:+.1f} % [{ch['ci95'][0]:+.1f}, {ch['ci95'][1]:+.1f}]" if ch else "—"
         lines.append(f"| {label} | {row['mad_psi_continuous']:.2f} [{row['mad_psi_ci95'][0]:.2f}, {row['mad_psi_ci95'][1]:.2f}] | {chs} | "
                      f"{100*row['top1']:.1f} % | {100*row['within1']:.1f} % | {row['mape_percent_continuous']:.1f} % | "
                      f"{row['mad_psi_textured']:.2f} / {row['mad_psi_textureless']:.2f} | {row['mad_psi_edge']:.2f} / {row['mad_psi_interior']:.2f} |")
-    open(os.path.join(ROOT, "reports", "fcn", "mask_comparison.md"), "w").write("\n".join(lines) + "\n")
+    if a.model:
+        lines += ["", "| model | folder | scored on (its own camera) |", "| --- | --- | --- |"]
+        lines += [f"| {k} | `{model_of[k]}` | `{images_of[k]}` |" for k in names]
+    open(os.path.join(out_dir, stem + ".json"), "w").write(json.dumps(res, indent=1) + "\n")
+    open(os.path.join(out_dir, stem + ".md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 

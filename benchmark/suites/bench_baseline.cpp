@@ -32,14 +32,8 @@ using namespace phasebench::baseline;
 using bench_data::texture;
 
 namespace {
-const CameraConfig& camera() {
-  static CameraConfig c = load_camera("thesis-kowa");
-  return c;
-}
-const Optics& optics() {
-  static Optics o(camera());
-  return o;
-}
+const CameraConfig& camera() { return bench_data::kowa_camera(); }
+const Optics& optics() { return bench_data::kowa_optics(); }
 PsfCache& psfs() {
   static PsfCache p(optics());
   return p;

@@ -24,14 +24,8 @@ using namespace phasebench::simulate;
 using bench_data::texture;
 
 namespace {
-const CameraConfig& camera() {
-  static CameraConfig c = load_camera("thesis-kowa");
-  return c;
-}
-const Optics& optics() {
-  static Optics o(camera());
-  return o;
-}
+const CameraConfig& camera() { return bench_data::kowa_camera(); }
+const Optics& optics() { return bench_data::kowa_optics(); }
 // Psi map: sky (top fifth, background), back wall at Psi -3, floor ramp from Psi 1 at the horizon
 // to 6 at the bottom, and three objects in front (a disc at 9, a box at 4.5, a box at -1.5).
 PsiMap scene_psi(int w, int h) {
