@@ -73,6 +73,20 @@ def masks(label, *path):
     return f
 
 
+def cmp180(label, *path):
+    """reports/fcn/compare-180/comparison.json (scripts/fcn-compare-masks.py --out reports/fcn/compare-180 ...)."""
+    def f():
+        v = load("reports/fcn/compare-180/comparison.json")["models"][label]
+        for k in path:
+            v = v[k]
+        return v
+    return f
+
+
+C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60")
+CH180 = "change_vs_fixed-180_percent"
+
+
 def curve(contexts, key):
     """reports/fcn/learning_curve.json (scripts/fcn-learning-curve.py), in percent."""
     return lambda: 100 * next(p for p in load("reports/fcn/learning_curve.json")["points"] if p["train_contexts"] == contexts)[key]
@@ -282,6 +296,16 @@ CHECKS = [
       masks("clear", "mad_psi_continuous"), masks("clear", "mad_psi_ci95", 0), masks("clear", "mad_psi_ci95", 1)], [0.005] * 7),
     (r"top-1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % and ±1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % at 306 /\n612 / 1224 / 2448 training contexts",
      [curve(n, k) for k in ("top1", "within1") for n in (306, 612, 1224, 2448)], [0.05] * 8),
+    # The 180-scene retrain, all four models on the same 45 held-out scenes (reports/fcn/compare-180/).
+    (r"\| FCN top-1 / ±1 \(discrete\) \| " + r" \| ".join([r"([\d.]+) % / ([\d.]+) %"] * 4) + r" \|",
+     [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in C180 for k in ("top1", "within1")], [0.05] * 8),
+    (r"\| MAD in Ψ, continuous \[95 % over the 45 scenes\] \| " + r" \| ".join([r"([\d.]+) \[([\d.]+), ([\d.]+)\]"] * 4) + r" \|",
+     [g for m in C180 for g in (cmp180(m, "mad_psi_continuous"), cmp180(m, "mad_psi_ci95", 0), cmp180(m, "mad_psi_ci95", 1))],
+     [0.0005, 0.005, 0.005] * 4),
+    (r"\| against the fixed mask at 180 scenes \| — \| " + r" \| ".join([r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]"] * 3) + r" \|",
+     [g for m in C180[1:] for g in (cmp180(m, CH180, "mean"), cmp180(m, CH180, "ci95", 0), cmp180(m, CH180, "ci95", 1))], [0.05] * 9),
+    (r"\| MAPE \(continuous, focus 1.1 m\) \| " + r" \| ".join([r"([\d.]+) %"] * 4) + r" \|",
+     [cmp180(m, "mape_percent_continuous") for m in C180], [0.05] * 4),
     (r"The fixed-mask FCN reads Ψ to MAD\n([\d.]+) \[([\d.]+), ([\d.]+)\] against sparse depth's ([\d.]+) \[([\d.]+), ([\d.]+)\] \(a constant guess ([\d.]+)\), at ([\d.]+) against\n([\d.]+) s/MP",
      [sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "ci95", 0),
       sweep_fcn("fcn-fixed-mask", "metrics", "mad_psi", "ci95", 1), sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"),

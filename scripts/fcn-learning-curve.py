@@ -9,7 +9,12 @@ full-size point is the shipped fixed-mask model's own stage 1 (models/fcn/fixed-
 
   scripts/fcn-learning-curve.py [--sizes 306,612,1224]
 
-Writes reports/fcn/learning_curve.{json,svg}. Runs go to out/train/fcn-curve/curve-N (resumable)."""
+Writes reports/fcn/learning_curve.{json,svg}. Runs go to out/train/fcn-curve/curve-N (resumable).
+Another recipe and its trained model: --spec configs/fcn/S.json --model models/fcn/M --out DIR (runs
+then go to out/train/fcn-curve/S/curve-N), e.g. the 180-scene set:
+
+  scripts/fcn-learning-curve.py --spec configs/fcn/fixed-mask-180.json --model models/fcn/fixed-mask-180 \
+    --sizes 846,1692,3384 --out reports/fcn/learning-curve-180"""
 import argparse, ast, hashlib, json, math, os, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -61,32 +66,41 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="306,612,1224")
     ap.add_argument("--out", default="reports/fcn")
+    ap.add_argument("--spec", default="configs/fcn/fixed-mask.json", help="the recipe (its stage 1 is rerun on subsets)")
+    ap.add_argument("--model", default="models/fcn/fixed-mask", help="the model trained by --spec on all contexts")
     a = ap.parse_args()
-    base = json.load(open(os.path.join(ROOT, "configs", "fcn", "fixed-mask.json")))
-    full = json.load(open(os.path.join(ROOT, "models", "fcn", "fixed-mask", "training.json")))
+    default = a.spec == "configs/fcn/fixed-mask.json"
+    base = json.load(open(os.path.join(ROOT, a.spec)))
+    full = json.load(open(os.path.join(ROOT, a.model, "training.json")))
+    if full["spec"]["name"] != base["name"]:
+        sys.exit(f"learning curve: {a.model} was trained by the spec named {full['spec']['name']}, not {a.spec}")
     pdir = os.path.join(ROOT, full["patches_set"]["dir"])
     if hashlib.sha256(open(os.path.join(pdir, "manifest.json"), "rb").read()).hexdigest() != full["patches_set"]["manifest_sha256"]:
-        sys.exit("learning curve: the local patches set is not the one models/fcn/fixed-mask was trained on; rebuild it first")
+        sys.exit(f"learning curve: the local patches set is not the one {a.model} was trained on; rebuild it first")
     points = []
-    os.makedirs(os.path.join(ROOT, "out", "train", "fcn-curve"), exist_ok=True)
+    runs = os.path.join("out", "train", "fcn-curve") if default else os.path.join("out", "train", "fcn-curve", base["name"])
+    os.makedirs(os.path.join(ROOT, runs), exist_ok=True)
     for n in [int(v) for v in a.sizes.split(",")]:
         spec = dict(base, name=f"curve-{n}", fcn_stages=False)
         spec.pop("images_spec", None)
         spec["classifier"] = dict(base["classifier"], max_contexts=n)
-        sp = os.path.join(ROOT, "out", "train", "fcn-curve", f"curve-{n}.json")
+        sp = os.path.join(ROOT, runs, f"curve-{n}.json")
         json.dump(spec, open(sp, "w"), indent=1)
-        out = os.path.join(ROOT, "out", "train", "fcn-curve", f"curve-{n}")
+        out = os.path.join(ROOT, runs, f"curve-{n}")
         if not os.path.exists(os.path.join(out, "training.json")):
             print(f"learning curve: {n} contexts ...", flush=True)
             r = subprocess.run([B, "--log-level", "warn", "train", "fcn", "--spec", sp, "--out", out], cwd=ROOT)
             if r.returncode:
                 sys.exit(f"learning curve: training on {n} contexts failed")
-        points.append(point(json.load(open(os.path.join(out, "training.json"))), n, f"out/train/fcn-curve/curve-{n}"))
+        points.append(point(json.load(open(os.path.join(out, "training.json"))), n, os.path.join(runs, f"curve-{n}")))
     n_full = npy_rows(os.path.join(pdir, "patches", "train_context.npy"))
-    points.append(point(full, n_full, "models/fcn/fixed-mask (stage 1)"))
+    points.append(point(full, n_full, a.model + " (stage 1)"))
     points.sort(key=lambda p: p["train_contexts"])
     os.makedirs(os.path.join(ROOT, a.out), exist_ok=True)
-    res = {"command": "scripts/fcn-learning-curve.py --sizes " + a.sizes, "spec": "configs/fcn/fixed-mask.json",
+    command = "scripts/fcn-learning-curve.py --sizes " + a.sizes
+    if not default:
+        command += f" --spec {a.spec} --model {a.model} --out {a.out}"
+    res = {"command": command, "spec": a.spec,
            "patches_set": full["patches_set"], "epochs": base["classifier"]["epochs"], "points": points,
            "note": "same epochs for every size, so the smaller sets also take fewer steps"}
     open(os.path.join(ROOT, a.out, "learning_curve.json"), "w").write(json.dumps(res, indent=1) + "\n")
