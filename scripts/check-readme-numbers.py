@@ -63,24 +63,20 @@ def fcn(model, key):
     return lambda: load(f"models/fcn/{model}/validation/evaluation.json")[key]
 
 
-def masks(label, *path):
-    """reports/fcn/mask_comparison.json (scripts/fcn-compare-masks.py): models.LABEL.path..."""
-    def f():
-        v = load("reports/fcn/mask_comparison.json")["models"][label]
-        for k in path:
-            v = v[k]
-        return v
-    return f
+def comparison(report):
+    """A scripts/fcn-compare-masks.py report: models.LABEL.path... of REPORT."""
+    def model(label, *path):
+        def f():
+            v = load(report)["models"][label]
+            for k in path:
+                v = v[k]
+            return v
+        return f
+    return model
 
 
-def cmp180(label, *path):
-    """reports/fcn/compare-180/comparison.json (scripts/fcn-compare-masks.py --out reports/fcn/compare-180 ...)."""
-    def f():
-        v = load("reports/fcn/compare-180/comparison.json")["models"][label]
-        for k in path:
-            v = v[k]
-        return v
-    return f
+masks = comparison("reports/fcn/mask_comparison.json")  # the three shipped models (60 scenes)
+cmp180 = comparison("reports/fcn/compare-180/comparison.json")  # --out reports/fcn/compare-180: the 180-scene retrain
 
 
 C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60")

@@ -20,7 +20,7 @@ set's held-out scenes imaged through its own camera), --reference LABEL (default
 
   scripts/fcn-compare-masks.py --out reports/fcn/compare-180 \
     --model fixed-180=models/fcn/fixed-mask-180 --model learned60-180=models/fcn/learned60-mask-180 \
-    --model fixed-60=models/fcn/fixed-mask@out/fcn-work/fixed-mask-180/images-<hash> ..."""
+    --model fixed-60=models/fcn/fixed-mask@out/train/fcn/fixed-mask-180/images-<hash> ..."""
 import argparse, json, os, random, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
