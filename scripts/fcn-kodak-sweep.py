@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Depth on real photographic texture at known Psi (issue 15 item 4): the 16 Kodak images, each
 imaged at a uniform Psi = -4 ... 10 through thesis-kowa (configs/datasets/kodak-psi-sweep.json,
-evaluation only), scored for the fixed-mask FCN, sparse depth and a constant guess by the harness.
+evaluation only), scored for the fixed-mask FCNs (180- and 60-scene models), sparse depth and a
+constant guess by the harness.
 
   build/release/apps/phasebench bench --suite configs/suites/fcn-kodak-sweep.json --out out/fcn-kodak-sweep
   scripts/fcn-kodak-sweep.py [out/fcn-kodak-sweep]
@@ -23,7 +24,7 @@ def main():
         shutil.copy(svg, os.path.join(dst, "depth_error_vs_psi.svg"))
     lb = json.load(open(os.path.join(dst, "leaderboard.json")))
     ent = {e["method"]: e for e in lb["entries"] if e["dataset"] == "kodak-psi-sweep"}
-    methods = [m for m in ["fcn-fixed-mask", "sparse-depth", "constant-psi"] if m in ent]
+    methods = [m for m in ["fcn-fixed-mask-180", "fcn-fixed-mask", "sparse-depth", "constant-psi"] if m in ent]
     psis = [b["psi"] for b in ent[methods[0]]["by_psi"]]
     lines = ["# Depth on the 16 Kodak images at a uniform Psi = -4 ... 10 (thesis-kowa, AWGN 3 DN)", "",
              "`scripts/fcn-kodak-sweep.py`; MAD in Psi over all pixels, mean over the 240 items [95 % bootstrap].", "",
@@ -35,11 +36,11 @@ def main():
         by = {b["psi"]: b["mad_psi"] for b in e["by_psi"]}
         lines.append(f"| {m} | {mad['mean']:.2f} [{mad['ci95'][0]:.2f}, {mad['ci95'][1]:.2f}] | {e['seconds_per_megapixel']['mean']:.3f} | " +
                      " | ".join(f"{by.get(p, float('nan')):.2f}" for p in psis) + " |")
-    if "fcn-fixed-mask" in ent and "sparse-depth" in ent:
-        f = {b["psi"]: b["mad_psi"] for b in ent["fcn-fixed-mask"]["by_psi"]}
+    for fcn in [m for m in methods if m.startswith("fcn") and "sparse-depth" in ent]:
+        f = {b["psi"]: b["mad_psi"] for b in ent[fcn]["by_psi"]}
         s = {b["psi"]: b["mad_psi"] for b in ent["sparse-depth"]["by_psi"]}
         wins = [p for p in psis if f[p] < s[p]]
-        lines += ["", f"The FCN is better at {len(wins)} of {len(psis)} Psi values: " + ", ".join(f"{p:g}" for p in wins) + "."]
+        lines += ["", f"{fcn} is better than sparse-depth at {len(wins)} of {len(psis)} Psi values: " + ", ".join(f"{p:g}" for p in wins) + "."]
     open(os.path.join(dst, "summary.md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -261,6 +261,8 @@ TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
 // depth steps through three Psi bands.
 constexpr double PINNED_FIXED_MAD_D = 4.0074, PINNED_FIXED_MAD_C = 3.6522, PINNED_FIXED_TOP1 = 0.4268;
 constexpr double PINNED_LEARNED_MAD_D = 3.9422, PINNED_LEARNED_MAD_C = 3.5602, PINNED_LEARNED_TOP1 = 0.3639;
+constexpr double PINNED_FIXED180_MAD_D = 6.0575, PINNED_FIXED180_MAD_C = 5.7389, PINNED_FIXED180_TOP1 = 0.3086;
+constexpr double PINNED_LEARNED180_MAD_D = 4.2575, PINNED_LEARNED180_MAD_C = 3.9306, PINNED_LEARNED180_TOP1 = 0.4198;
 fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::string& photo_name = "astronaut.png") {
   static std::map<std::string, fs::path> made;
   fs::path& dir = made[camera + "|" + photo_name];
@@ -375,9 +377,11 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
 }
 
 // The shipped models on a small held-out set (two 192x96 crops of rocket.jpg, a natural image in the
-// test split of configs/datasets/patches-fcn.json, with strips at Psi -4, 3, 10, imaged through each
-// model's own camera), pinned to bands around the values measured with them (README "FCN depth"): a
-// retrained model, or a change in the imaging or inference chain, shows here.
+// test splits of configs/datasets/patches-fcn.json and patches-fcn180.json, with strips at Psi -4, 3,
+// 10, imaged through each model's own camera), pinned to bands around the values measured with them
+// (README "FCN depth"): a retrained model, or a change in the imaging or inference chain, shows here.
+// (fixed-mask-180 reads this natural image worse than the 60-scene model: 135 renders outweigh the
+// 6 training photographs in its set; the Kodak sweep in reports/fcn/kodak-sweep/ measures it.)
 TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
   const fs::path models = fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn";
   struct Pin {
@@ -385,7 +389,9 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
     double mad_discrete, mad_continuous, top1;
   };
   for (const Pin& pin : {Pin{"fixed-mask", PINNED_FIXED_MAD_D, PINNED_FIXED_MAD_C, PINNED_FIXED_TOP1},
-                         Pin{"default", PINNED_LEARNED_MAD_D, PINNED_LEARNED_MAD_C, PINNED_LEARNED_TOP1}}) {
+                         Pin{"default", PINNED_LEARNED_MAD_D, PINNED_LEARNED_MAD_C, PINNED_LEARNED_TOP1},
+                         Pin{"fixed-mask-180", PINNED_FIXED180_MAD_D, PINNED_FIXED180_MAD_C, PINNED_FIXED180_TOP1},
+                         Pin{"learned60-mask-180", PINNED_LEARNED180_MAD_D, PINNED_LEARNED180_MAD_C, PINNED_LEARNED180_TOP1}}) {
     DepthModel m = load_model(models / pin.name);
     const fs::path set = small_images_set((models / pin.name / "camera.json").string(), "rocket.jpg");
     const FcnEvaluation e = evaluate_fcn(m, set, "all");

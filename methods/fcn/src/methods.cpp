@@ -44,7 +44,7 @@ class Fcn : public MethodBase {
 void register_fcn_methods(Registry& r) {
   r.add("fcn", Task::Depth, "FCN depth (Ch. 5) with its jointly learned mask: models/fcn/<model> or a folder",
         [](const std::string& id, JsonFields& o) {
-          const std::string model = o.string("model", {}, "default");
+          const std::string model = o.string("model", {}, kDefaultModel);
           const std::string out = o.string("output", {"continuous", "discrete"}, "continuous");
           return std::make_unique<Fcn>(id, model, out == "continuous" ? Output::Continuous : Output::Discrete);
         });

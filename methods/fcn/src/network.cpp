@@ -207,7 +207,7 @@ std::vector<torch::Tensor> DepthNetImpl::pretrained_parameters() {
   return p;
 }
 
-fs::path default_model_dir() { return models_dir() / "fcn" / "default"; }
+fs::path default_model_dir() { return models_dir() / "fcn" / kDefaultModel; }
 
 std::string unsuitable_camera(const DepthModel& m, const simulate::CameraConfig& camera) {
   auto optics = [](const simulate::CameraConfig& c) {

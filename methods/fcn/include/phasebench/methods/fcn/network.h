@@ -74,7 +74,10 @@ struct DepthModel {
 std::string unsuitable_camera(const DepthModel& m, const simulate::CameraConfig& camera);
 void save_model(const DepthModel& m, const std::filesystem::path& dir);
 DepthModel load_model(const std::filesystem::path& dir);  // checks the SHA-256; clear errors
-std::filesystem::path default_model_dir();                // the source tree's models/fcn/default
+// The model the CLI and the suites use when none is named: the 180-scene set's learned-mask model
+// (models/README.md; `default` is the older 60-scene model of the same mask).
+inline constexpr const char* kDefaultModel = "learned60-mask-180";
+std::filesystem::path default_model_dir();  // the source tree's models/fcn/<kDefaultModel>
 
 enum class Output { Discrete, Continuous };
 struct DepthEstimate {
