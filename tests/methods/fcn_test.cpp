@@ -254,6 +254,11 @@ TEST(FcnTrain, ClassifierResumesFromItsCheckpoint) {
   EXPECT_EQ(re.train_loss, ra.train_loss);
   const auto pa = a->parameters(), pe = e->parameters();
   for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(torch::equal(pa[i], pe[i]));
+  // The same schedule and count on other contexts (the test split) must not resume those weights.
+  auto [g, og] = fresh();
+  ASSERT_EQ(test.contexts.size(0), train.contexts.size(0));
+  ASSERT_FALSE(torch::equal(test.contexts, train.contexts));
+  EXPECT_EQ(train_classifier(g, og, test, test, co, cam.sensor.cfa, 3, 5, 3, w / "d.pt", false).resumed_from_epoch, 0);
   fs::remove_all(w);
 }
 

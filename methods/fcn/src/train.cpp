@@ -65,14 +65,32 @@ void save_checkpoint(const fs::path& path, torch::nn::Module& net, torch::optim:
   write_text_atomic(path.string() + ".json", state.dump(1) + "\n");
 }
 
-// Loads a checkpoint written by save_checkpoint if its key matches; returns its state or null.
-json load_checkpoint(const fs::path& path, const std::string& key, torch::nn::Module& net, torch::optim::Optimizer& optim,
-                     torch::nn::Module* optics = nullptr) {
+// What a stage trains on, recorded in its checkpoints: the key holds only the schedule and the
+// count, and a work folder is named by the spec name alone, so without it a run on another set of
+// the same size (a learning-curve point of another recipe, a re-rendered scene set) would resume
+// weights trained on the old data.
+std::string data_digest(const std::vector<torch::Tensor>& tensors) {
+  Sha256 h;
+  for (const torch::Tensor& t : tensors) {
+    const torch::Tensor c = t.contiguous();
+    h.update(c.data_ptr(), std::size_t(c.numel()) * c.element_size());
+  }
+  return h.hex_digest();
+}
+
+// Loads a checkpoint written by save_checkpoint if its key and data match; returns its state or
+// null. A checkpoint written before the data digest was recorded (no "data") is trusted.
+json load_checkpoint(const fs::path& path, const std::string& key, const std::string& data, torch::nn::Module& net,
+                     torch::optim::Optimizer& optim, torch::nn::Module* optics = nullptr) {
   const fs::path js = path.string() + ".json";
   if (path.empty() || !fs::exists(path) || !fs::exists(js)) return nullptr;
   json state = load_json_file(js.string());
   if (state.value("key", std::string()) != key) {
     spdlog::warn("checkpoint {} belongs to another run; starting afresh", path.string());
+    return nullptr;
+  }
+  if (state.contains("data") && state.at("data") != data) {
+    spdlog::warn("checkpoint {} was trained on other data (same schedule and size); starting afresh", path.string());
     return nullptr;
   }
   torch::serialize::InputArchive in, oin;
@@ -294,7 +312,8 @@ ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const Patc
                                   {"radii0", std::vector<double>(optics->mask().radii)}});
   int start = 0;
   const bool learn = learn_phases || learn_radii;
-  if (json st = load_checkpoint(checkpoint, key, *net, optim, learn ? optics.ptr().get() : nullptr); !st.is_null()) {
+  const std::string data = checkpoint.empty() ? std::string() : data_digest({train.contexts});
+  if (json st = load_checkpoint(checkpoint, key, data, *net, optim, learn ? optics.ptr().get() : nullptr); !st.is_null()) {
     start = st.at("epoch").get<int>();
     rep.train_loss = st.at("train_loss").get<std::vector<double>>();
     rep.test_top1 = st.at("test_top1").get<std::vector<double>>();
@@ -353,7 +372,7 @@ ClassifierReport train_classifier(DepthNet& net, OpticsLayer& optics, const Patc
                  cm.top1(), cm.within(1), learn ? ", mask " + json(mk.radii).dump() + " " + json(mk.phases_rad).dump() : "");
     if (!checkpoint.empty())
       save_checkpoint(checkpoint, *net, optim,
-                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"test_top1", rep.test_top1},
+                      {{"key", key}, {"data", data}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"test_top1", rep.test_top1},
                        {"mask_history", rep.mask_history}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}},
                       learn ? optics.ptr().get() : nullptr);
   }
@@ -439,7 +458,13 @@ FcnReport crop_epochs(DepthNet& net, torch::optim::Optimizer& optim, const Image
   const auto t0 = std::chrono::steady_clock::now();
   FcnReport rep;
   int start = 0;
-  if (json st = load_checkpoint(checkpoint, key, *net, optim); !st.is_null()) {
+  std::string data;
+  if (!checkpoint.empty()) {
+    std::vector<torch::Tensor> all = train.raw;
+    all.insert(all.end(), train.psi.begin(), train.psi.end());
+    data = data_digest(all);
+  }
+  if (json st = load_checkpoint(checkpoint, key, data, *net, optim); !st.is_null()) {
     start = st.at("epoch").get<int>();
     rep.train_loss = st.at("train_loss").get<std::vector<double>>();
     rep.steps = st.at("steps").get<std::size_t>();
@@ -473,7 +498,8 @@ FcnReport crop_epochs(DepthNet& net, torch::optim::Optimizer& optim, const Image
     spdlog::info("{} epoch {}/{}: loss {:.4f}", label, epoch + 1, epochs, rep.train_loss.back());
     if (!checkpoint.empty())
       save_checkpoint(checkpoint, *net, optim,
-                      {{"key", key}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps}, {"seconds", rep.seconds + seconds_since(t0)}});
+                      {{"key", key}, {"data", data}, {"epoch", epoch + 1}, {"train_loss", rep.train_loss}, {"steps", rep.steps},
+                       {"seconds", rep.seconds + seconds_since(t0)}});
   }
   rep.seconds += seconds_since(t0);
   return rep;
