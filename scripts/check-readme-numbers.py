@@ -83,9 +83,9 @@ C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60")
 CH180 = "change_vs_fixed-180_percent"
 
 
-def curve(contexts, key):
-    """reports/fcn/learning_curve.json (scripts/fcn-learning-curve.py), in percent."""
-    return lambda: 100 * next(p for p in load("reports/fcn/learning_curve.json")["points"] if p["train_contexts"] == contexts)[key]
+def curve(contexts, key, report="reports/fcn/learning_curve.json"):
+    """A learning curve written by scripts/fcn-learning-curve.py (--out DIR), in percent."""
+    return lambda: 100 * next(p for p in load(report)["points"] if p["train_contexts"] == contexts)[key]
 
 
 def sweep_fcn(method, *path):
@@ -292,6 +292,9 @@ CHECKS = [
       masks("clear", "mad_psi_continuous"), masks("clear", "mad_psi_ci95", 0), masks("clear", "mad_psi_ci95", 1)], [0.005] * 7),
     (r"top-1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % and ±1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % at 306 /\n612 / 1224 / 2448 training contexts",
      [curve(n, k) for k in ("top1", "within1") for n in (306, 612, 1224, 2448)], [0.05] * 8),
+    (r"flattens: top-1 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % and ±1\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) % at 846 / 1692 / 3384 / 6768 training contexts",
+     [curve(n, k, "reports/fcn/learning-curve-180/learning_curve.json") for k in ("top1", "within1") for n in (846, 1692, 3384, 6768)],
+     [0.05] * 8),
     # The 180-scene retrain, all four models on the same 45 held-out scenes (reports/fcn/compare-180/).
     (r"\| FCN top-1 / ±1 \(discrete\) \| " + r" \| ".join([r"([\d.]+) % / ([\d.]+) %"] * 4) + r" \|",
      [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in C180 for k in ("top1", "within1")], [0.05] * 8),
