@@ -81,8 +81,9 @@ def main():
     runs = os.path.join("out", "train", "fcn-curve") if default else os.path.join("out", "train", "fcn-curve", base["name"])
     os.makedirs(os.path.join(ROOT, runs), exist_ok=True)
     for n in [int(v) for v in a.sizes.split(",")]:
-        # The trainer's work folder is out/train/fcn/<name>: another recipe's points get their own.
-        spec = dict(base, name=f"curve-{n}" if default else f"{base['name']}-curve-{n}", fcn_stages=False)
+        # The trainer's work folder is out/train/fcn/<name>: each recipe's points get their own, so one
+        # recipe's curve does not overwrite another's resumable checkpoints.
+        spec = dict(base, name=f"{base['name']}-curve-{n}", fcn_stages=False)
         spec.pop("images_spec", None)
         spec["classifier"] = dict(base["classifier"], max_contexts=n)
         sp = os.path.join(ROOT, runs, f"curve-{n}.json")

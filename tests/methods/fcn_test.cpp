@@ -295,6 +295,31 @@ fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::
   return dir;
 }
 
+// The whole-frame stages share the checkpoint rule: a finished run on its own frames resumes (no
+// new steps, the same losses); the same schedule and frame count on other frames starts afresh.
+TEST(FcnTrain, WholeFrameStageResumesOnlyOnItsOwnFrames) {
+  const ImageSet a = load_image_set(small_images_set(), "train");
+  const ImageSet b = load_image_set(small_images_set("thesis-kowa", "rocket.jpg"), "train");
+  ASSERT_EQ(a.raw.size(), b.raw.size());
+  const fs::path w = temp_dir("frame-resume");
+  FcnOptions fo;
+  fo.epochs = 2;
+  fo.batch = 4;
+  fo.crop_px = 64;
+  fo.crops_per_item = 4;
+  auto run = [&](const ImageSet& set) {
+    torch::manual_seed(4);
+    DepthNet net(three_classes());
+    return train_fcn_discrete(net, set, fo, 3, w / "fcn.pt", false);
+  };
+  const FcnReport first = run(a), again = run(a), other = run(b);
+  EXPECT_EQ(again.train_loss, first.train_loss);
+  EXPECT_EQ(again.steps, first.steps);
+  ASSERT_EQ(other.train_loss.size(), first.train_loss.size());
+  EXPECT_NE(other.train_loss, first.train_loss);
+  fs::remove_all(w);
+}
+
 TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   const fs::path d = small_images_set();
   const ImageSet train = load_image_set(d, "train");
@@ -385,8 +410,8 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
 // test splits of configs/datasets/patches-fcn.json and patches-fcn180.json, with strips at Psi -4, 3,
 // 10, imaged through each model's own camera), pinned to bands around the values measured with them
 // (README "FCN depth"): a retrained model, or a change in the imaging or inference chain, shows here.
-// (fixed-mask-180 reads this natural image worse than the 60-scene model: 135 renders outweigh the
-// 6 training photographs in its set; the Kodak sweep in reports/fcn/kodak-sweep/ measures it.)
+// (fixed-mask-180 reads this natural image worse than the 60-scene model, though it is better on the
+// Kodak sweep, reports/fcn/kodak-sweep/; why is open: its set has 135 renders beside 6 photographs.)
 TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
   const fs::path models = fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn";
   struct Pin {
