@@ -1,9 +1,12 @@
 // reproduce sparse / reproduce lista: Table 2 and the Fig. 36 strips as suites of the leaderboard
 // harness (configs/suites/reproduce-*.json), then table2.md, notes.json and the figures' panels
 // written from its leaderboard and saved outputs. The numbers are the harness's, nothing is scored
-// twice.
+// twice. Every dataset of the suite but the strips is a Table-2 condition (one table each); the first
+// is the primary one (thesis-table2, the sampling that reproduces the thesis's raw row), the others
+// are kept beside it (thesis-kowa).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +17,7 @@
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/reports/panels.h"
 
 namespace phasebench::cli {
@@ -21,7 +25,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-constexpr const char* kTable2Set = "kodak-uniform-psi8";
 constexpr const char* kStripsSet = "kodak-strips";
 
 std::string num(const json& metrics, const std::string& k, int prec, bool ci = false) {
@@ -35,7 +38,8 @@ std::string num(const json& metrics, const std::string& k, int prec, bool ci = f
 }
 
 // The panels of the figures from the saved outputs: a crop of kodim05 and the strips side by side.
-void write_panels(const json& lb, const fs::path& out, const std::vector<std::string>& restore_methods) {
+// The primary condition's crop is table2_kodim05.png, another condition's table2_kodim05_<camera>.png.
+void write_panels(const json& lb, const fs::path& out, const std::vector<std::string>& restore_methods, const std::string& primary) {
   for (const auto& d : lb["datasets"]) {
     const std::string ds = d["name"];
     const fs::path dir = d["dir"].get<std::string>();
@@ -45,9 +49,10 @@ void write_panels(const json& lb, const fs::path& out, const std::vector<std::st
       std::vector<Image> panels{aif};
       for (const auto& m : restore_methods)
         if (fs::exists(item.path() / (m + ".png"))) panels.push_back(read_image(item.path() / (m + ".png")));
-      if (ds == kTable2Set) {
+      if (ds != kStripsSet) {
         for (auto& p : panels) p = crop(p, 200, 120, 320, 240);  // the README's crop of kodim05
-        write_image(out / "table2_kodim05.png", reports::side_by_side(panels));
+        const std::string name = ds == primary ? "table2_kodim05.png" : "table2_kodim05_" + d["camera"].get<std::string>() + ".png";
+        write_image(out / name, reports::side_by_side(panels));
       } else {
         write_image(out / "fig36_strips_restore.png", reports::shrink(reports::side_by_side(panels), 2));
         if (fs::exists(item.path() / "sparse-depth.exr")) {
@@ -64,9 +69,13 @@ void write_panels(const json& lb, const fs::path& out, const std::vector<std::st
 
 void reproduce(const std::string& what, const fs::path& suite_file, const fs::path& out, int limit) {
   bench::Suite suite = bench::load_suite(suite_file);
-  if (limit > 0)
-    for (auto& d : suite.datasets)
-      if (d.name() == kTable2Set) d.limit = limit;
+  std::vector<std::string> table2_sets;  // suite order: the first is the primary condition
+  for (auto& d : suite.datasets)
+    if (d.name() != kStripsSet) {
+      table2_sets.push_back(d.name());
+      if (limit > 0) d.limit = limit;
+    }
+  if (table2_sets.empty()) config_fail("suite.datasets", "needs at least one Table-2 dataset besides " + std::string(kStripsSet));
   const bench::RunSummary s = bench::run_suite(suite, out);
   const json lb = load_json_file((out / "leaderboard.json").string());
   std::vector<std::string> order, restore_methods;
@@ -76,34 +85,42 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
       if (e["dataset"] == ds && e["method"] == id) return &e;
     return nullptr;
   };
-  const json* cam = nullptr;
-  for (const auto& d : lb["datasets"])
-    if (d["name"] == kTable2Set) cam = &d;
-  // Table 2.
   std::ostringstream md;
-  md << "| method (" << kTable2Set << ": " << (cam ? (*cam)["items"].get<int>() : 0) << " Kodak images, Psi = 8, "
-     << (cam ? (*cam)["camera"].get<std::string>() : "?") << ", AWGN 3 DN, stride 2; `phasebench reproduce " << what
-     << "`) | PSNR dB [95 % CI] | SSIM (RGB) | SSIM (luma) | s / image |\n|---|---|---|---|---|\n";
-  json table = json::object(), strips = json::object();
-  for (const auto& id : order) {
-    const json* e = entry(kTable2Set, id);
-    if (!e || (*e)["task"] != "restore") continue;
-    restore_methods.push_back(id);
-    const json& m = (*e)["metrics"];
-    const double s_mp = (*e)["seconds_per_megapixel"].value("mean", NAN), s_img = s_mp * 768 * 512 / 1e6;
-    md << "| " << id << ((*e)["description"].value("told_psi", false) ? " (told Psi)" : "") << " | " << num(m, "psnr_db", 2, true) << " | "
-       << num(m, "ssim", 3) << " | " << num(m, "ssim_luma", 3) << " | " << (id == "raw-demosaiced" ? std::string() : std::to_string(s_img).substr(0, 5))
-       << " |\n";
-    table[id] = {{"psnr_db", m["psnr_db"]}, {"ssim", m["ssim"]}, {"ssim_luma", m.value("ssim_luma", json())}, {"seconds_per_image", s_img},
-                 {"description", (*e)["description"]}};
+  json by_dataset = json::object();
+  for (const std::string& set : table2_sets) {
+    const json* cam = nullptr;
+    for (const auto& d : lb["datasets"])
+      if (d["name"] == set) cam = &d;
+    const std::string camera = cam ? (*cam)["camera"].get<std::string>() : "?";
+    md << (set == table2_sets.front() ? "" : "\n") << "### Table 2 on " << camera << (set == table2_sets.front() ? " (the Table-2 condition)" : " (kept beside it)")
+       << "\n\n| method (" << set << ": " << (cam ? (*cam)["items"].get<int>() : 0) << " Kodak images, Psi = 8, " << camera
+       << ", AWGN 3 DN, stride 2; `phasebench reproduce " << what << "`) | PSNR dB [95 % CI] | SSIM (RGB) | SSIM (luma) | s / image |\n|---|---|---|---|---|\n";
+    json table = json::object();
+    for (const auto& id : order) {
+      const json* e = entry(set, id);
+      if (!e || (*e)["task"] != "restore") continue;
+      if (std::find(restore_methods.begin(), restore_methods.end(), id) == restore_methods.end()) restore_methods.push_back(id);
+      const json& m = (*e)["metrics"];
+      const double s_mp = (*e)["seconds_per_megapixel"].value("mean", NAN), s_img = s_mp * 768 * 512 / 1e6;
+      md << "| " << id << ((*e)["description"].value("told_psi", false) ? " (told Psi)" : "") << " | " << num(m, "psnr_db", 2, true) << " | "
+         << num(m, "ssim", 3) << " | " << num(m, "ssim_luma", 3) << " | " << (id == "raw-demosaiced" ? std::string() : std::to_string(s_img).substr(0, 5))
+         << " |\n";
+      table[id] = {{"psnr_db", m["psnr_db"]}, {"ssim", m["ssim"]}, {"ssim_luma", m.value("ssim_luma", json())}, {"seconds_per_image", s_img},
+                   {"description", (*e)["description"]}};
+    }
+    for (const auto& r : suite.references)
+      if (r["dataset"] == set)
+        md << "| thesis: " << r["method"].get<std::string>() << " | " << r.value("psnr_db", 0.0) << " | " << r.value("ssim", 0.0) << " | | "
+           << (r.contains("seconds_per_image") ? std::to_string(r["seconds_per_image"].get<double>()).substr(0, 5) : std::string()) << " |\n";
+    by_dataset[set] = {{"camera", camera}, {"items", cam ? (*cam)["items"] : json()}, {"rows", table}};
   }
-  for (const auto& r : suite.references)
-    if (r["dataset"] == kTable2Set)
-      md << "| thesis: " << r["method"].get<std::string>() << " | " << r.value("psnr_db", 0.0) << " | " << r.value("ssim", 0.0) << " | | "
-         << (r.contains("seconds_per_image") ? std::to_string(r["seconds_per_image"].get<double>()).substr(0, 5) : std::string()) << " |\n";
+  json strips = json::object();
   // Fig. 36: per strip (interior, 16 px from every depth edge), each method.
-  md << "\nFig. 36 strips (" << kStripsSet << ", Psi 0 / 2 / 4 / 6 / 8 from kodim01, 08, 13, 14, 15; interiors, "
-     << 16 << " px from the strip borders):\n\n| method | whole frame | per strip |\n|---|---|---|\n";
+  std::string strips_camera = "?";
+  for (const auto& d : lb["datasets"])
+    if (d["name"] == kStripsSet) strips_camera = d["camera"].get<std::string>();
+  md << "\n### Fig. 36 strips on " << strips_camera << "\n\n" << kStripsSet << ": Psi 0 / 2 / 4 / 6 / 8 from kodim01, 08, 13, 14, 15; interiors, "
+     << 16 << " px from the strip borders.\n\n| method | whole frame | per strip |\n|---|---|---|\n";
   for (const auto& id : order) {
     const json* e = entry(kStripsSet, id);
     if (!e) continue;
@@ -125,14 +142,16 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
   write_text_atomic(out / "table2.md", md.str());
   write_text_atomic(out / "notes.json", json{{"suite", suite_file.string()},
                                              {"scores", "sRGB in [0,1]: PSNR with range 1; SSIM Wang 2004, mean over R, G, B, and on luma"},
-                                             {"table2", table},
+                                             {"table2_camera", by_dataset[table2_sets.front()]["camera"]},
+                                             {"table2", by_dataset[table2_sets.front()]["rows"]},
+                                             {"table2_by_dataset", by_dataset},
                                              {"fig36_strips", strips},
                                              {"thesis", suite.references},
                                              {"provenance", lb["provenance"]}}
                                             .dump(1) + "\n");
-  write_panels(lb, out, restore_methods);
+  write_panels(lb, out, restore_methods, table2_sets.front());
   fs::remove_all(out / "outputs");
-  print_json({{"out", out.string()}, {"table2", table}, {"items_scored", s.items_scored}, {"items_failed", s.items_failed}});
+  print_json({{"out", out.string()}, {"table2", by_dataset}, {"items_scored", s.items_scored}, {"items_failed", s.items_failed}});
 }
 }  // namespace
 

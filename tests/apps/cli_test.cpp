@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "phasebench/core/image_io.h"
 
 namespace fs = std::filesystem;
@@ -155,4 +157,52 @@ TEST(Cli, DatasetBuildThenVerify) {
   r = run("dataset build --spec " + (tmp() / "bad.json").string() + " --out " + d.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("rotation"), std::string::npos) << r.out;
+}
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+// reproduce: one Table-2 table per condition, the suite's first dataset the primary one (notes.json's
+// "table2"), a method restricted to the second condition only in the second table.
+TEST(Cli, ReproduceWritesOneTablePerConditionPrimaryFirst) {
+  const auto d = tmp() / "reproduce";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (const std::string cam : {"thesis-table2", "thesis-kowa"}) {
+    std::ofstream f(d / (cam + ".json"));
+    f << R"({"kind": "uniform", "name": "brick-)" << cam << R"(", "camera": ")" << cam
+      << R"(", "sources": ["shared:natural/brick.png"], "psi": [8], "train_fraction": 0.0, "seed": 1})";
+  }
+  {
+    std::ofstream f(d / "suite.json");
+    f << R"({"name": "t", "datasets": [)"
+      << R"({"dir": ")" << (d / "brick-thesis-table2").string() << R"(", "spec": ")" << (d / "thesis-table2.json").string() << R"("},)"
+      << R"({"dir": ")" << (d / "brick-thesis-kowa").string() << R"(", "spec": ")" << (d / "thesis-kowa.json").string() << R"("}],)"
+      << R"("methods": [{"method": "demosaic", "id": "raw-demosaiced"},
+                        {"method": "wiener-psi", "id": "wiener-told", "datasets": ["brick-thesis-kowa"]}],
+          "timing": {"warmup": 0, "repetitions": 1}, "samples": 0, "seed": 1})";
+  }
+  const auto r = run("--log-level warn reproduce sparse --suite " + (d / "suite.json").string() + " --out " + (d / "out").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::string md = slurp(d / "out" / "table2.md");
+  const auto primary = md.find("Table 2 on thesis-table2 (the Table-2 condition)"), beside = md.find("Table 2 on thesis-kowa (kept beside it)");
+  ASSERT_NE(primary, std::string::npos) << md;
+  ASSERT_NE(beside, std::string::npos) << md;
+  EXPECT_LT(primary, beside);
+  const auto wiener = md.find("| wiener-told (told Psi) |");
+  ASSERT_NE(wiener, std::string::npos) << md;
+  EXPECT_GT(wiener, beside) << md;
+  EXPECT_EQ(md.find("| wiener-told", wiener + 1), std::string::npos) << "scored on the condition it was restricted from\n" << md;
+  const auto notes = nlohmann::json::parse(slurp(d / "out" / "notes.json"));
+  EXPECT_EQ(notes["table2_camera"], "thesis-table2");
+  EXPECT_TRUE(notes["table2"].contains("raw-demosaiced"));
+  EXPECT_FALSE(notes["table2"].contains("wiener-told"));
+  EXPECT_EQ(notes["table2_by_dataset"]["brick-thesis-kowa"]["camera"], "thesis-kowa");
+  EXPECT_TRUE(notes["table2_by_dataset"]["brick-thesis-kowa"]["rows"].contains("wiener-told"));
+  // The two cameras give different raw scores: each table reads its own dataset's entries.
+  EXPECT_NE(notes["table2"]["raw-demosaiced"]["psnr_db"]["mean"], notes["table2_by_dataset"]["brick-thesis-kowa"]["rows"]["raw-demosaiced"]["psnr_db"]["mean"]);
 }
