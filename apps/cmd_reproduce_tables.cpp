@@ -37,6 +37,15 @@ std::string num(const json& metrics, const std::string& k, int prec, bool ci = f
   return o.str();
 }
 
+// Seconds rounded to 3 decimals (not cut: 0.4915 s is 0.492).
+std::string fixed3(double v) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+
 // The panels of the figures from the saved outputs: a crop of kodim05 and the strips side by side.
 // The primary condition's crop is table2_kodim05.png, another condition's table2_kodim05_<camera>.png.
 void write_panels(const json& lb, const fs::path& out, const std::vector<std::string>& restore_methods, const std::string& primary) {
@@ -103,7 +112,7 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
       const json& m = (*e)["metrics"];
       const double s_mp = (*e)["seconds_per_megapixel"].value("mean", NAN), s_img = s_mp * 768 * 512 / 1e6;
       md << "| " << id << ((*e)["description"].value("told_psi", false) ? " (told Psi)" : "") << " | " << num(m, "psnr_db", 2, true) << " | "
-         << num(m, "ssim", 3) << " | " << num(m, "ssim_luma", 3) << " | " << (id == "raw-demosaiced" ? std::string() : std::to_string(s_img).substr(0, 5))
+         << num(m, "ssim", 3) << " | " << num(m, "ssim_luma", 3) << " | " << (id == "raw-demosaiced" ? std::string() : fixed3(s_img))
          << " |\n";
       table[id] = {{"psnr_db", m["psnr_db"]}, {"ssim", m["ssim"]}, {"ssim_luma", m.value("ssim_luma", json())}, {"seconds_per_image", s_img},
                    {"description", (*e)["description"]}};
@@ -111,7 +120,7 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
     for (const auto& r : suite.references)
       if (r["dataset"] == set)
         md << "| thesis: " << r["method"].get<std::string>() << " | " << r.value("psnr_db", 0.0) << " | " << r.value("ssim", 0.0) << " | | "
-           << (r.contains("seconds_per_image") ? std::to_string(r["seconds_per_image"].get<double>()).substr(0, 5) : std::string()) << " |\n";
+           << (r.contains("seconds_per_image") ? fixed3(r["seconds_per_image"].get<double>()) : std::string()) << " |\n";
     by_dataset[set] = {{"camera", camera}, {"items", cam ? (*cam)["items"] : json()}, {"rows", table}};
   }
   json strips = json::object();

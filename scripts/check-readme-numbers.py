@@ -29,11 +29,23 @@ def lbt(dataset, method):
     return lambda: lb_entry(load("reports/leaderboard/leaderboard.json"), dataset, method)["seconds_per_megapixel"]["mean"]
 
 
-def t2(report, method, metric, key="mean"):
+def t2(report, method, metric, key="mean", dataset=None):
+    """A Table-2 row of reproduce sparse / lista: the primary condition (thesis-table2), or the named dataset's."""
     def f():
-        v = load(f"reports/{report}/notes.json")["table2"][method][metric]
+        n = load(f"reports/{report}/notes.json")
+        v = (n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"])[method][metric]
         return v[key] if isinstance(v, dict) else v
     return f
+
+
+KOWA = "kodak-uniform-psi8"  # the thesis-kowa Table-2 dataset, kept beside the primary thesis-table2
+
+
+def max_fixed_gap(dataset):
+    """reports/lista: the largest |PSNR(fixed point) - PSNR(float)| over the models of a Table-2 condition."""
+    n = load("reports/lista/notes.json")
+    rows = n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"]
+    return max(abs(rows[k]["psnr_db"]["mean"] - rows[k[:-len("-fixed")]]["psnr_db"]["mean"]) for k in rows if k.endswith("-fixed"))
 
 
 def strip(report, method, psi):
@@ -218,23 +230,69 @@ CHECKS = [
      [speed("outdoor", "speedup_lowrank_1"), speed("jittered", "speedup_lowrank_1")], [0.05] * 2),
     (r"at 0\.25 / 0\.5 / 1 / 2 / 4 MP: exact linear\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, low-rank 1e-4 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, occlusion\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s",
      [size_speed(m, q) for m in (0, 2, 1) for q in (1, 2, 4, 8, 16)], [0.005] * 15),
-    (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
+    (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
      [t2("sparse", "raw-demosaiced", "psnr_db"), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[0],
-      lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim")],
-     [0.005, 0.005, 0.005, 0.0005]),
-    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\} \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \|",
-     [t2("sparse", "omp-blind", "psnr_db"), t2("sparse", "omp-blind", "ssim"), t2("sparse", "omp-blind", "seconds_per_image")],
-     [0.005, 0.0005, 0.005]),
-    (r"\| OMP told Ψ = 8 \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \|",
-     [t2("sparse", "omp-told-psi", "psnr_db"), t2("sparse", "omp-told-psi", "ssim")], [0.005, 0.0005]),
-    (r"\| LISTA T = 4, trained at Ψ = 8 \(K = 128\) \| \*\*([\d.]+)\*\* \[[\d., ]+\] \| \*\*([\d.]+)\*\* \| \*\*([\d.]+)\*\* \|",
-     [t2("lista", "lista-t4-psi8", "psnr_db"), t2("lista", "lista-t4-psi8", "ssim"), t2("lista", "lista-t4-psi8", "seconds_per_image")],
-     [0.005, 0.0005, 0.0005]),
-    (r"\| LISTA T = 8, trained at Ψ = 8 \(K = 128\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
-     [t2("lista", "lista-t8-psi8", "psnr_db"), t2("lista", "lista-t8-psi8", "ssim"), t2("lista", "lista-t8-psi8", "seconds_per_image")],
-     [0.005, 0.0005, 0.0005]),
-    (r"\| LISTA T = 4 / T = 8, blind \(Ψ 0…8, K = 192\) \| ([\d.]+) / ([\d.]+) \|",
-     [t2("lista", "lista-t4-blind", "psnr_db"), t2("lista", "lista-t8-blind", "psnr_db")], [0.005, 0.005]),
+        lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim"),
+        t2("sparse", "raw-demosaiced", "psnr_db", dataset=KOWA), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95", KOWA)()[0],
+        lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95", KOWA)()[1], t2("sparse", "raw-demosaiced", "ssim", dataset=KOWA)],
+     [0.005, 0.005, 0.005, 0.0005] * 2),
+    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\} \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("sparse", "omp-blind", "psnr_db"), lambda: t2("sparse", "omp-blind", "psnr_db", "ci95")()[0],
+      lambda: t2("sparse", "omp-blind", "psnr_db", "ci95")()[1], t2("sparse", "omp-blind", "ssim"),
+      t2("sparse", "omp-blind", "psnr_db", dataset=KOWA), lambda: t2("sparse", "omp-blind", "psnr_db", "ci95", KOWA)()[0],
+      lambda: t2("sparse", "omp-blind", "psnr_db", "ci95", KOWA)()[1], t2("sparse", "omp-blind", "ssim", dataset=KOWA),
+      t2("sparse", "omp-blind", "seconds_per_image")],
+     [0.005, 0.005, 0.005, 0.0005] * 2 + [0.005]),
+    (r"\| OMP told Ψ = 8 \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("sparse", "omp-told-psi", "psnr_db"), t2("sparse", "omp-told-psi", "ssim"),
+      t2("sparse", "omp-told-psi", "psnr_db", dataset=KOWA), t2("sparse", "omp-told-psi", "ssim", dataset=KOWA),
+      t2("sparse", "omp-told-psi", "seconds_per_image")], [0.005, 0.0005, 0.005, 0.0005, 0.005]),
+    (r"the raw row matches the thesis's to ([\d.]+) dB, but our OMP\s+gains \+([\d.]+) dB / \+([\d.]+) SSIM over it where the thesis gains \+3\.2 dB / \+0\.21 \(thesis-kowa: \+([\d.]+) dB\s+/ \+([\d.]+)\)",
+     [lambda: abs(t2("sparse", "raw-demosaiced", "psnr_db")() - 22.63),
+      lambda: t2("sparse", "omp-blind", "psnr_db")() - t2("sparse", "raw-demosaiced", "psnr_db")(),
+      lambda: t2("sparse", "omp-blind", "ssim")() - t2("sparse", "raw-demosaiced", "ssim")(),
+      lambda: t2("sparse", "omp-blind", "psnr_db", dataset=KOWA)() - t2("sparse", "raw-demosaiced", "psnr_db", dataset=KOWA)(),
+      lambda: t2("sparse", "omp-blind", "ssim", dataset=KOWA)() - t2("sparse", "raw-demosaiced", "ssim", dataset=KOWA)()],
+     [0.005, 0.005, 0.005, 0.005, 0.005]),
+    (r"Knowing Ψ barely helps \(\+([\d.]+) dB\)",
+     [lambda: t2("sparse", "omp-told-psi", "psnr_db")() - t2("sparse", "omp-blind", "psnr_db")()], [0.005]),
+    (r"\| raw input, demosaiced \| ([\d.]+) \| ([\d.]+) \| \| ([\d.]+) \| ([\d.]+) \| \|",
+     [t2("lista", "raw-demosaiced", "psnr_db"), t2("lista", "raw-demosaiced", "ssim"),
+      t2("lista", "raw-demosaiced", "psnr_db", dataset=KOWA), t2("lista", "raw-demosaiced", "ssim", dataset=KOWA)], [0.005, 0.0005] * 2),
+    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\} \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("lista", "omp-blind", "psnr_db"), t2("lista", "omp-blind", "ssim"), t2("lista", "omp-blind", "seconds_per_image"),
+      t2("lista", "omp-blind", "psnr_db", dataset=KOWA), t2("lista", "omp-blind", "ssim", dataset=KOWA),
+      t2("lista", "omp-blind", "seconds_per_image", dataset=KOWA)], [0.005, 0.0005, 0.0005] * 2),
+    (r"\| LISTA T = 4, trained at Ψ = 8 \(K = 128\) \| \*\*([\d.]+)\*\* \[([\d.]+), ([\d.]+)\] \| \*\*([\d.]+)\*\* \| \*\*([\d.]+)\*\* \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("lista", "lista-t4-table2", "psnr_db"), lambda: t2("lista", "lista-t4-table2", "psnr_db", "ci95")()[0],
+      lambda: t2("lista", "lista-t4-table2", "psnr_db", "ci95")()[1], t2("lista", "lista-t4-table2", "ssim"),
+      t2("lista", "lista-t4-table2", "seconds_per_image"),
+      t2("lista", "lista-t4-psi8", "psnr_db", dataset=KOWA), lambda: t2("lista", "lista-t4-psi8", "psnr_db", "ci95", KOWA)()[0],
+      lambda: t2("lista", "lista-t4-psi8", "psnr_db", "ci95", KOWA)()[1], t2("lista", "lista-t4-psi8", "ssim", dataset=KOWA),
+      t2("lista", "lista-t4-psi8", "seconds_per_image", dataset=KOWA)],
+     [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2),
+    (r"\| LISTA T = 8, trained at Ψ = 8 \(K = 128\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("lista", "lista-t8-table2", "psnr_db"), lambda: t2("lista", "lista-t8-table2", "psnr_db", "ci95")()[0],
+      lambda: t2("lista", "lista-t8-table2", "psnr_db", "ci95")()[1], t2("lista", "lista-t8-table2", "ssim"),
+      t2("lista", "lista-t8-table2", "seconds_per_image"),
+      t2("lista", "lista-t8-psi8", "psnr_db", dataset=KOWA), lambda: t2("lista", "lista-t8-psi8", "psnr_db", "ci95", KOWA)()[0],
+      lambda: t2("lista", "lista-t8-psi8", "psnr_db", "ci95", KOWA)()[1], t2("lista", "lista-t8-psi8", "ssim", dataset=KOWA),
+      t2("lista", "lista-t8-psi8", "seconds_per_image", dataset=KOWA)],
+     [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2),
+    (r"\| LISTA T = 4 / T = 8, blind \(Ψ 0…8, K = 192\) \| \| \| \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
+     [t2("lista", "lista-t4-blind", "psnr_db", dataset=KOWA), t2("lista", "lista-t8-blind", "psnr_db", dataset=KOWA),
+      t2("lista", "lista-t4-blind", "ssim", dataset=KOWA), t2("lista", "lista-t8-blind", "ssim", dataset=KOWA),
+      t2("lista", "lista-t4-blind", "seconds_per_image", dataset=KOWA), t2("lista", "lista-t8-blind", "seconds_per_image", dataset=KOWA)],
+     [0.005, 0.005, 0.0005, 0.0005, 0.0005, 0.0005]),
+    (r"\| LISTA T = 4, 4:2:2 YCbCr output \| \| \| \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [t2("lista", "lista-t4-psi8-ycbcr", "psnr_db", dataset=KOWA), t2("lista", "lista-t4-psi8-ycbcr", "ssim", dataset=KOWA),
+      t2("lista", "lista-t4-psi8-ycbcr", "seconds_per_image", dataset=KOWA)], [0.005, 0.0005, 0.0005]),
+    (r"\| 16-bit fixed point, every model \| within ([\d.]+) dB of float \| \| \(emulation\) \| within ([\d.]+) dB",
+     [lambda: max_fixed_gap(None), lambda: max_fixed_gap(KOWA)], [0.0001, 0.0001]),
+    (r"LISTA T = 4 matches the thesis's PSNR \(([\d.]+) against 25\.86 dB, a gain of\s+\+([\d.]+) dB over the raw against its \+3\.23\) and runs at ([\d.]+) s",
+     [t2("lista", "lista-t4-table2", "psnr_db"),
+      lambda: t2("lista", "lista-t4-table2", "psnr_db")() - t2("lista", "raw-demosaiced", "psnr_db")(),
+      t2("lista", "lista-t4-table2", "seconds_per_image")], [0.005, 0.005, 0.005]),
     (r"blind OMP 21\.04 dB against raw 19\.30 dB, better on every strip\n\(interiors, 16 px from the strip borders: ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) dB",
      [strip("sparse", "omp-blind", p) for p in (0, 2, 4, 6, 8)], [0.005] * 5),
     (r"MAD ([\d.]+) Ψ overall \(([\d.]+) and ([\d.]+) on the Ψ = 2, 4 strips, ([\d.]+) on the smooth Ψ = 8 face\)",
