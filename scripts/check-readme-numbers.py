@@ -91,8 +91,13 @@ masks = comparison("reports/fcn/mask_comparison.json")  # the three shipped mode
 cmp180 = comparison("reports/fcn/compare-180/comparison.json")  # --out reports/fcn/compare-180: the 180-scene retrain
 
 
-C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60")
+C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60", "joint-180")  # the README table's column order
 CH180 = "change_vs_fixed-180_percent"
+
+
+def fcn_mask(model, key, i):
+    """A shipped FCN model's phase mask (its camera.json): ring radii or phases."""
+    return lambda: load(f"models/fcn/{model}/camera.json")["mask"][key][i]
 
 
 def curve(contexts, key, report="reports/fcn/learning_curve.json"):
@@ -354,15 +359,27 @@ CHECKS = [
      [curve(n, k, "reports/fcn/learning-curve-180/learning_curve.json") for k in ("top1", "within1") for n in (846, 1692, 3384, 6768)],
      [0.05] * 8),
     # The 180-scene retrain, all four models on the same 45 held-out scenes (reports/fcn/compare-180/).
-    (r"\| FCN top-1 / ±1 \(discrete\) \| " + r" \| ".join([r"([\d.]+) % / ([\d.]+) %"] * 4) + r" \|",
-     [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in C180 for k in ("top1", "within1")], [0.05] * 8),
-    (r"\| MAD in Ψ, continuous \[95 % over the 45 scenes\] \| " + r" \| ".join([r"([\d.]+) \[([\d.]+), ([\d.]+)\]"] * 4) + r" \|",
+    (r"\| FCN top-1 / ±1 \(discrete\) \| " + r" \| ".join([r"([\d.]+) % / ([\d.]+) %"] * len(C180)) + r" \|",
+     [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in C180 for k in ("top1", "within1")], [0.05] * 2 * len(C180)),
+    (r"\| MAD in Ψ, continuous \[95 % over the 45 scenes\] \| " + r" \| ".join([r"([\d.]+) \[([\d.]+), ([\d.]+)\]"] * len(C180)) + r" \|",
      [g for m in C180 for g in (cmp180(m, "mad_psi_continuous"), cmp180(m, "mad_psi_ci95", 0), cmp180(m, "mad_psi_ci95", 1))],
-     [0.0005, 0.005, 0.005] * 4),
-    (r"\| against the fixed mask at 180 scenes \| — \| " + r" \| ".join([r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]"] * 3) + r" \|",
-     [g for m in C180[1:] for g in (cmp180(m, CH180, "mean"), cmp180(m, CH180, "ci95", 0), cmp180(m, CH180, "ci95", 1))], [0.05] * 9),
-    (r"\| MAPE \(continuous, focus 1.1 m\) \| " + r" \| ".join([r"([\d.]+) %"] * 4) + r" \|",
-     [cmp180(m, "mape_percent_continuous") for m in C180], [0.05] * 4),
+     [0.0005, 0.005, 0.005] * len(C180)),
+    (r"\| against the fixed mask at 180 scenes \| — \| " + r" \| ".join([r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]"] * (len(C180) - 1)) + r" \|",
+     [g for m in C180[1:] for g in (cmp180(m, CH180, "mean"), cmp180(m, CH180, "ci95", 0), cmp180(m, CH180, "ci95", 1))], [0.05] * 3 * (len(C180) - 1)),
+    (r"\| MAPE \(continuous, focus 1.1 m\) \| " + r" \| ".join([r"([\d.]+) %"] * len(C180)) + r" \|",
+     [cmp180(m, "mape_percent_continuous") for m in C180], [0.05] * len(C180)),
+    # The jointly learned mask on 180 scenes (models/fcn/learned-mask-180).
+    (r"converges to almost the mask `default` learned on 60 scenes: ring radii\n([\d.]+) / ([\d.]+) against ([\d.]+) / ([\d.]+), phases ([\d.]+) / ([\d.]+) rad against ([\d.]+) / ([\d.]+) \(the thesis's mask:\n([\d.]+) / ([\d.]+), ([\d.]+) / ([\d.]+)\)",
+     [fcn_mask(m, "radii", i) for m in ("learned-mask-180", "learned60-mask-180") for i in (0, 1)]
+     + [fcn_mask(m, "phases_rad", i) for m in ("learned-mask-180", "learned60-mask-180") for i in (0, 1)]
+     + [fcn_mask("fixed-mask-180", k, i) for k in ("radii", "phases_rad") for i in (0, 1)],
+     [0.0005] * 4 + [0.005] * 4 + [0.005] * 4),
+    (r"Its classifier reaches ([\d.]+) % / ([\d.]+) % top-1 / ±1 \(`fixed-mask-180`: ([\d.]+) % /\n([\d.]+) %\), its FCN MAD ([\d.]+) \[([\d.]+), ([\d.]+)\], ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]",
+     [(lambda m, k: (lambda: 100 * load(f"models/fcn/{m}/model.json")["provenance"]["classifier"]["test_in_graph"][k]))(m, k)
+      for m in ("learned-mask-180", "fixed-mask-180") for k in ("top1", "within1")]
+     + [cmp180("joint-180", "mad_psi_continuous"), cmp180("joint-180", "mad_psi_ci95", 0), cmp180("joint-180", "mad_psi_ci95", 1),
+        cmp180("joint-180", CH180, "mean"), cmp180("joint-180", CH180, "ci95", 0), cmp180("joint-180", CH180, "ci95", 1)],
+     [0.05] * 4 + [0.0005, 0.005, 0.005, 0.05, 0.05, 0.05]),
     (r"reads Ψ to MAD\n([\d.]+) \[([\d.]+), ([\d.]+)\] against sparse depth's ([\d.]+) \[([\d.]+), ([\d.]+)\] \(a constant guess ([\d.]+)\), at ([\d.]+) against\n([\d.]+) s/MP; the 60-scene `fixed-mask` scored ([\d.]+) \[([\d.]+), ([\d.]+)\]",
      [sweep_fcn("fcn-fixed-mask-180", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-mask-180", "metrics", "mad_psi", "ci95", 0),
       sweep_fcn("fcn-fixed-mask-180", "metrics", "mad_psi", "ci95", 1), sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"),
