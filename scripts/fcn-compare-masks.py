@@ -116,7 +116,10 @@ def main():
                "mad_psi_discrete": e["mad_psi_discrete"], "top1": e["top1"], "within1": e["within1"],
                "mape_percent_continuous": e.get("mape_percent_continuous"), "mad_psi_textured": e["mad_psi_textured"],
                "mad_psi_textureless": e["mad_psi_textureless"], "mad_psi_edge": e["mad_psi_edge"],
-               "mad_psi_interior": e["mad_psi_interior"]}
+               "mad_psi_interior": e["mad_psi_interior"],
+               # the classifier's population (textured, away from depth edges): compare with its patch top-1
+               "top1_interior_textured": e.get("top1_interior_textured"), "within1_interior_textured": e.get("within1_interior_textured"),
+               "interior_textured_fraction": e.get("interior_textured_pixels", 0) / e["pixels"]}
         if a.model:
             row["images"] = images_of[label]
         if label in rel:
@@ -129,14 +132,16 @@ def main():
     title = "several models on the same held-out scenes" if a.model else "learned vs fixed mask vs clear aperture"
     lines = [f"# FCN: {title} ({len(ids)} held-out scenes, {res['items']} frames)", "",
              f"`{command}`; 95 % intervals: paired bootstrap over held-out scenes" + (f"; reference: {reference}." if a.model else "."), "",
-             f"| {'model' if a.model else 'aperture'} | MAD Ψ (continuous) [95 %] | change vs {reference} [95 %] | top-1 | ±1 | MAPE | MAD textured / textureless | MAD edge / interior |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             f"| {'model' if a.model else 'aperture'} | MAD Ψ (continuous) [95 %] | change vs {reference} [95 %] | top-1 | ±1 | MAPE | MAD textured / textureless | MAD edge / interior | top-1 / ±1, textured interior (share of pixels) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, row in res["models"].items():
         ch = row.get(change_key)
         chs = f"{ch['mean']:+.1f} % [{ch['ci95'][0]:+.1f}, {ch['ci95'][1]:+.1f}]" if ch else "—"
         lines.append(f"| {label} | {row['mad_psi_continuous']:.2f} [{row['mad_psi_ci95'][0]:.2f}, {row['mad_psi_ci95'][1]:.2f}] | {chs} | "
                      f"{100*row['top1']:.1f} % | {100*row['within1']:.1f} % | {row['mape_percent_continuous']:.1f} % | "
-                     f"{row['mad_psi_textured']:.2f} / {row['mad_psi_textureless']:.2f} | {row['mad_psi_edge']:.2f} / {row['mad_psi_interior']:.2f} |")
+                     f"{row['mad_psi_textured']:.2f} / {row['mad_psi_textureless']:.2f} | {row['mad_psi_edge']:.2f} / {row['mad_psi_interior']:.2f} | "
+                     + (f"{100*row['top1_interior_textured']:.1f} % / {100*row['within1_interior_textured']:.1f} % ({100*row['interior_textured_fraction']:.0f} %) |"
+                        if row["top1_interior_textured"] is not None else "– |"))
     if a.model:
         lines += ["", "| model | folder | scored on (its own camera) |", "| --- | --- | --- |"]
         lines += [f"| {k} | `{model_of[k]}` | `{images_of[k]}` |" for k in names]

@@ -15,6 +15,7 @@
 #include "phasebench/core/rng.h"
 #include "phasebench/methods/fcn/evaluate.h"
 #include "phasebench/methods/fcn/train.h"
+#include "phasebench/metrics/texture.h"
 #include "phasebench/simulate/dataset.h"
 #include "phasebench/simulate/optics.h"
 #include "phasebench/simulate/sensor.h"
@@ -387,7 +388,10 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
           break;
         }
   ASSERT_FALSE(steps.empty());  // the test frame has strips at three Psi
-  double se = 0, si = 0, ne = 0;
+  // Top-1 / +-1 of the discrete output on textured interior pixels (texture: metrics::texture_mask of
+  // the all-in-focus frame, the leaderboard's definition).
+  const Image tex = metrics::texture_mask(read_image(item / "aif.exr"));
+  double se = 0, si = 0, ne = 0, nit = 0, it1 = 0, itw = 0;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       bool near = false;
@@ -395,10 +399,18 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
       const double err = std::fabs(cont.psi.at(x, y) - truth.at(x, y));
       (near ? se : si) += err;
       ne += near;
+      if (!near && tex.at(x, y) >= 0.5f) {
+        const int dc = std::abs(cls(disc.psi.at(x, y)) - cls(truth.at(x, y)));
+        ++nit, it1 += dc == 0, itw += dc <= 1;
+      }
     }
   EXPECT_EQ(e.edge_pixels, std::size_t(ne));
   EXPECT_NEAR(e.mad_edge, se / ne, 1e-5);
   EXPECT_NEAR(e.mad_interior, si / (n - ne), 1e-5);
+  ASSERT_GT(nit, 0);
+  EXPECT_EQ(e.interior_textured_pixels, std::size_t(nit));
+  EXPECT_NEAR(e.top1_interior_textured, it1 / nit, 1e-12);
+  EXPECT_NEAR(e.within1_interior_textured, itw / nit, 1e-12);
   EXPECT_EQ(e.confusion.total(), e.pixels);
   // The per-item record (for intervals over scenes) is this one item's MAD of the best output.
   ASSERT_EQ(e.items.size(), 1u);
