@@ -366,6 +366,13 @@ CHECKS = [
      [0.0005, 0.005, 0.005] * len(C180)),
     (r"\| against the fixed mask at 180 scenes \| — \| " + r" \| ".join([r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]"] * (len(C180) - 1)) + r" \|",
      [g for m in C180[1:] for g in (cmp180(m, CH180, "mean"), cmp180(m, CH180, "ci95", 0), cmp180(m, CH180, "ci95", 1))], [0.05] * 3 * (len(C180) - 1)),
+    (r"\| top-1 / ±1, textured pixels away from depth edges \(([\d.]+) % of the pixels\) \| " + r" \| ".join([r"([\d.]+) % / ([\d.]+) %"] * len(C180)) + r" \|",
+     [(lambda: 100 * cmp180("fixed-180", "interior_textured_fraction")())]
+     + [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in C180 for k in ("top1_interior_textured", "within1_interior_textured")],
+     [0.5] + [0.05] * 2 * len(C180)),
+    (r"the FCN\nreaches ([\d.]+) % top-1 and ([\d.]+) % ±1 \(`learned60-mask-180`; `fixed-mask-180` ([\d.]+) % / ([\d.]+) %\)",
+     [(lambda g: (lambda: 100 * g()))(cmp180(m, k)) for m in ("learned60-180", "fixed-180") for k in ("top1_interior_textured", "within1_interior_textured")],
+     [0.05] * 4),
     (r"\| MAPE \(continuous, focus 1.1 m\) \| " + r" \| ".join([r"([\d.]+) %"] * len(C180)) + r" \|",
      [cmp180(m, "mape_percent_continuous") for m in C180], [0.05] * len(C180)),
     # The jointly learned mask on 180 scenes (models/fcn/learned-mask-180).
