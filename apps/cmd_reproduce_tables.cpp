@@ -94,12 +94,15 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
       if (e["dataset"] == ds && e["method"] == id) return &e;
     return nullptr;
   };
+  auto dataset = [&](const std::string& name) -> const json* {
+    for (const auto& d : lb["datasets"])
+      if (d["name"] == name) return &d;
+    return nullptr;
+  };
   std::ostringstream md;
   json by_dataset = json::object();
   for (const std::string& set : table2_sets) {
-    const json* cam = nullptr;
-    for (const auto& d : lb["datasets"])
-      if (d["name"] == set) cam = &d;
+    const json* cam = dataset(set);
     const std::string camera = cam ? (*cam)["camera"].get<std::string>() : "?";
     md << (set == table2_sets.front() ? "" : "\n") << "### Table 2 on " << camera << (set == table2_sets.front() ? " (the Table-2 condition)" : " (kept beside it)")
        << "\n\n| method (" << set << ": " << (cam ? (*cam)["items"].get<int>() : 0) << " Kodak images, Psi = 8, " << camera
@@ -125,9 +128,8 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
   }
   json strips = json::object();
   // Fig. 36: per strip (interior, 16 px from every depth edge), each method.
-  std::string strips_camera = "?";
-  for (const auto& d : lb["datasets"])
-    if (d["name"] == kStripsSet) strips_camera = d["camera"].get<std::string>();
+  const json* strips_set = dataset(kStripsSet);
+  const std::string strips_camera = strips_set ? (*strips_set)["camera"].get<std::string>() : "?";
   md << "\n### Fig. 36 strips on " << strips_camera << "\n\n" << kStripsSet << ": Psi 0 / 2 / 4 / 6 / 8 from kodim01, 08, 13, 14, 15; interiors, "
      << 16 << " px from the strip borders.\n\n| method | whole frame | per strip |\n|---|---|---|\n";
   for (const auto& id : order) {

@@ -29,13 +29,23 @@ def lbt(dataset, method):
     return lambda: lb_entry(load("reports/leaderboard/leaderboard.json"), dataset, method)["seconds_per_megapixel"]["mean"]
 
 
+def t2_rows(report, dataset=None):
+    """The Table-2 rows of reproduce sparse / lista: the primary condition (thesis-table2), or the named dataset's."""
+    n = load(f"reports/{report}/notes.json")
+    return n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"]
+
+
 def t2(report, method, metric, key="mean", dataset=None):
-    """A Table-2 row of reproduce sparse / lista: the primary condition (thesis-table2), or the named dataset's."""
     def f():
-        n = load(f"reports/{report}/notes.json")
-        v = (n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"])[method][metric]
+        v = t2_rows(report, dataset)[method][metric]
         return v[key] if isinstance(v, dict) else v
     return f
+
+
+def t2_psnr_ci(report, method, dataset=None):
+    """A Table-2 row's PSNR mean and the two ends of its 95 % interval (three value functions)."""
+    return [t2(report, method, "psnr_db", dataset=dataset)] + [
+        (lambda i: (lambda: t2(report, method, "psnr_db", "ci95", dataset)()[i]))(i) for i in (0, 1)]
 
 
 KOWA = "kodak-uniform-psi8"  # the thesis-kowa Table-2 dataset, kept beside the primary thesis-table2
@@ -43,8 +53,7 @@ KOWA = "kodak-uniform-psi8"  # the thesis-kowa Table-2 dataset, kept beside the 
 
 def max_fixed_gap(dataset):
     """reports/lista: the largest |PSNR(fixed point) - PSNR(float)| over the models of a Table-2 condition."""
-    n = load("reports/lista/notes.json")
-    rows = n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"]
+    rows = t2_rows("lista", dataset)
     return max(abs(rows[k]["psnr_db"]["mean"] - rows[k[:-len("-fixed")]]["psnr_db"]["mean"]) for k in rows if k.endswith("-fixed"))
 
 
@@ -236,17 +245,12 @@ CHECKS = [
     (r"at 0\.25 / 0\.5 / 1 / 2 / 4 MP: exact linear\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, low-rank 1e-4 ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s, occlusion\n([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) s",
      [size_speed(m, q) for m in (0, 2, 1) for q in (1, 2, 4, 8, 16)], [0.005] * 15),
     (r"\| raw input, demosaiced \(OpenCV edge-aware\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
-     [t2("sparse", "raw-demosaiced", "psnr_db"), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[0],
-        lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95")()[1], t2("sparse", "raw-demosaiced", "ssim"),
-        t2("sparse", "raw-demosaiced", "psnr_db", dataset=KOWA), lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95", KOWA)()[0],
-        lambda: t2("sparse", "raw-demosaiced", "psnr_db", "ci95", KOWA)()[1], t2("sparse", "raw-demosaiced", "ssim", dataset=KOWA)],
+     t2_psnr_ci("sparse", "raw-demosaiced") + [t2("sparse", "raw-demosaiced", "ssim")]
+     + t2_psnr_ci("sparse", "raw-demosaiced", KOWA) + [t2("sparse", "raw-demosaiced", "ssim", dataset=KOWA)],
      [0.005, 0.005, 0.005, 0.0005] * 2),
     (r"\| OMP blind, Ψ ∈ \{0, 4, 8\} \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
-     [t2("sparse", "omp-blind", "psnr_db"), lambda: t2("sparse", "omp-blind", "psnr_db", "ci95")()[0],
-      lambda: t2("sparse", "omp-blind", "psnr_db", "ci95")()[1], t2("sparse", "omp-blind", "ssim"),
-      t2("sparse", "omp-blind", "psnr_db", dataset=KOWA), lambda: t2("sparse", "omp-blind", "psnr_db", "ci95", KOWA)()[0],
-      lambda: t2("sparse", "omp-blind", "psnr_db", "ci95", KOWA)()[1], t2("sparse", "omp-blind", "ssim", dataset=KOWA),
-      t2("sparse", "omp-blind", "seconds_per_image")],
+     t2_psnr_ci("sparse", "omp-blind") + [t2("sparse", "omp-blind", "ssim")]
+     + t2_psnr_ci("sparse", "omp-blind", KOWA) + [t2("sparse", "omp-blind", "ssim", dataset=KOWA), t2("sparse", "omp-blind", "seconds_per_image")],
      [0.005, 0.005, 0.005, 0.0005] * 2 + [0.005]),
     (r"\| OMP told Ψ = 8 \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \[[\d., ]+\] \| ([\d.]+) \| ([\d.]+) \|",
      [t2("sparse", "omp-told-psi", "psnr_db"), t2("sparse", "omp-told-psi", "ssim"),
@@ -268,22 +272,12 @@ CHECKS = [
      [t2("lista", "omp-blind", "psnr_db"), t2("lista", "omp-blind", "ssim"), t2("lista", "omp-blind", "seconds_per_image"),
       t2("lista", "omp-blind", "psnr_db", dataset=KOWA), t2("lista", "omp-blind", "ssim", dataset=KOWA),
       t2("lista", "omp-blind", "seconds_per_image", dataset=KOWA)], [0.005, 0.0005, 0.0005] * 2),
-    (r"\| LISTA T = 4, trained at Ψ = 8 \(K = 128\) \| \*\*([\d.]+)\*\* \[([\d.]+), ([\d.]+)\] \| \*\*([\d.]+)\*\* \| \*\*([\d.]+)\*\* \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
-     [t2("lista", "lista-t4-table2", "psnr_db"), lambda: t2("lista", "lista-t4-table2", "psnr_db", "ci95")()[0],
-      lambda: t2("lista", "lista-t4-table2", "psnr_db", "ci95")()[1], t2("lista", "lista-t4-table2", "ssim"),
-      t2("lista", "lista-t4-table2", "seconds_per_image"),
-      t2("lista", "lista-t4-psi8", "psnr_db", dataset=KOWA), lambda: t2("lista", "lista-t4-psi8", "psnr_db", "ci95", KOWA)()[0],
-      lambda: t2("lista", "lista-t4-psi8", "psnr_db", "ci95", KOWA)()[1], t2("lista", "lista-t4-psi8", "ssim", dataset=KOWA),
-      t2("lista", "lista-t4-psi8", "seconds_per_image", dataset=KOWA)],
-     [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2),
-    (r"\| LISTA T = 8, trained at Ψ = 8 \(K = 128\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
-     [t2("lista", "lista-t8-table2", "psnr_db"), lambda: t2("lista", "lista-t8-table2", "psnr_db", "ci95")()[0],
-      lambda: t2("lista", "lista-t8-table2", "psnr_db", "ci95")()[1], t2("lista", "lista-t8-table2", "ssim"),
-      t2("lista", "lista-t8-table2", "seconds_per_image"),
-      t2("lista", "lista-t8-psi8", "psnr_db", dataset=KOWA), lambda: t2("lista", "lista-t8-psi8", "psnr_db", "ci95", KOWA)()[0],
-      lambda: t2("lista", "lista-t8-psi8", "psnr_db", "ci95", KOWA)()[1], t2("lista", "lista-t8-psi8", "ssim", dataset=KOWA),
-      t2("lista", "lista-t8-psi8", "seconds_per_image", dataset=KOWA)],
-     [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2),
+    *[(rf"\| LISTA T = {t}, trained at Ψ = 8 \(K = 128\) \| {b}([\d.]+){b} \[([\d.]+), ([\d.]+)\] \| {b}([\d.]+){b} \| {b}([\d.]+){b} \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
+       t2_psnr_ci("lista", f"lista-t{t}-table2") + [t2("lista", f"lista-t{t}-table2", "ssim"), t2("lista", f"lista-t{t}-table2", "seconds_per_image")]
+       + t2_psnr_ci("lista", f"lista-t{t}-psi8", KOWA)
+       + [t2("lista", f"lista-t{t}-psi8", "ssim", dataset=KOWA), t2("lista", f"lista-t{t}-psi8", "seconds_per_image", dataset=KOWA)],
+       [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2)
+      for t, b in ((4, r"\*\*"), (8, ""))],  # the thesis-table2 T = 4 row is bold
     (r"\| LISTA T = 4 / T = 8, blind \(Ψ 0…8, K = 192\) \| \| \| \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [t2("lista", "lista-t4-blind", "psnr_db", dataset=KOWA), t2("lista", "lista-t8-blind", "psnr_db", dataset=KOWA),
       t2("lista", "lista-t4-blind", "ssim", dataset=KOWA), t2("lista", "lista-t8-blind", "ssim", dataset=KOWA),

@@ -408,9 +408,9 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_NEAR(e.mad_edge, se / ne, 1e-5);
   EXPECT_NEAR(e.mad_interior, si / (n - ne), 1e-5);
   ASSERT_GT(nit, 0);
-  EXPECT_EQ(e.interior_textured_pixels, std::size_t(nit));
-  EXPECT_NEAR(e.top1_interior_textured, it1 / nit, 1e-12);
-  EXPECT_NEAR(e.within1_interior_textured, itw / nit, 1e-12);
+  EXPECT_EQ(e.confusion_interior_textured.total(), std::size_t(nit));
+  EXPECT_NEAR(e.confusion_interior_textured.top1(), it1 / nit, 1e-12);
+  EXPECT_NEAR(e.confusion_interior_textured.within(1), itw / nit, 1e-12);
   EXPECT_EQ(e.confusion.total(), e.pixels);
   // The per-item record (for intervals over scenes) is this one item's MAD of the best output.
   ASSERT_EQ(e.items.size(), 1u);

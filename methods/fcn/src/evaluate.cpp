@@ -31,9 +31,9 @@ json FcnEvaluation::to_json() const {
             {"edge_pixels", edge_pixels},
             {"mad_psi_edge", mad_edge},
             {"mad_psi_interior", mad_interior},
-            {"interior_textured_pixels", interior_textured_pixels},
-            {"top1_interior_textured", top1_interior_textured},
-            {"within1_interior_textured", within1_interior_textured},
+            {"interior_textured_pixels", confusion_interior_textured.total()},
+            {"top1_interior_textured", confusion_interior_textured.top1()},
+            {"within1_interior_textured", confusion_interior_textured.within(1)},
             {"mad_psi_by_true_class", mad_by_class},
             {"seconds_per_mpixel", seconds_per_mpixel}};
   if (mad_continuous >= 0) j.update({{"mad_psi_continuous", mad_continuous}, {"mape_percent_continuous", mape_continuous}});
@@ -51,10 +51,10 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   const simulate::Optics optics(m.camera);
   FcnEvaluation e;
   e.confusion = metrics::ConfusionMatrix(C);
+  e.confusion_interior_textured = metrics::ConfusionMatrix(C);
   e.class_psi = cp;
   std::vector<double> cls_err(C, 0), cls_n(C, 0);
   double sd = 0, sc = 0, tl = 0, tx = 0, ed = 0, in = 0;
-  double it_top1 = 0, it_within1 = 0;  // discrete hits on textured interior pixels
   double rel_d = 0, rel_c = 0;  // MAPE sums (metrics::depth_errors per image, weighted by its pixels)
   std::size_t nz = 0;
   double seconds = 0, mpix = 0;
@@ -73,9 +73,15 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
     seconds += disc.seconds;
     mpix += raw.width * double(raw.height) * 1e-6;
     const metrics::ConfusionMatrix cm = metrics::psi_confusion(disc.psi, psi, classes, vm);
+    Image interior_textured(raw.width, raw.height, 1);  // valid, textured, outside the depth-edge band
+    for (std::size_t i = 0; i < interior_textured.data.size(); ++i)
+      interior_textured.data[i] = (!vm || valid.data[i] >= 0.5f) && (tex.empty() || tex.data[i] >= 0.5f) && edges.data[i] <= 0.5f ? 1.0f : 0.0f;
+    const metrics::ConfusionMatrix cm_it = metrics::psi_confusion(disc.psi, psi, classes, &interior_textured);
     for (int a = 0; a < C; ++a)
-      for (int b = 0; b < C; ++b)
+      for (int b = 0; b < C; ++b) {
         if (const auto n = cm.at(a, b)) e.confusion.add(a, b, n);
+        if (const auto n = cm_it.at(a, b)) e.confusion_interior_textured.add(a, b, n);
+      }
     const auto dd = metrics::depth_errors(simulate::depth_from_psi_image(optics, disc.psi), depth, vm);
     rel_d += dd.abs_rel * double(dd.count);
     if (m.continuous) rel_c += metrics::depth_errors(simulate::depth_from_psi_image(optics, cont.psi), depth, vm).abs_rel * double(dd.count);
@@ -93,16 +99,10 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
         if (m.continuous) sc += std::fabs(cont.psi.at(x, y) - t);
         cls_err[tc] += err;
         cls_n[tc] += 1;
-        const bool textured = tex.empty() || tex.at(x, y) >= 0.5f, edge = edges.at(x, y) > 0.5f;
-        if (!textured) tl += err, ++e.textureless_pixels;
+        if (!tex.empty() && tex.at(x, y) < 0.5f) tl += err, ++e.textureless_pixels;
         else tx += err;
-        if (edge) ed += err, ++e.edge_pixels;
+        if (edges.at(x, y) > 0.5f) ed += err, ++e.edge_pixels;
         else in += err;
-        if (textured && !edge) {
-          const int dc = std::abs(classes.of(pd) - tc);
-          it_top1 += dc == 0, it_within1 += dc <= 1;
-          ++e.interior_textured_pixels;
-        }
         ++e.pixels;
         ++score.pixels;
         score.mad += err;
@@ -121,10 +121,6 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   e.mad_textured = e.pixels > e.textureless_pixels ? tx / double(e.pixels - e.textureless_pixels) : 0;
   e.mad_edge = e.edge_pixels ? ed / double(e.edge_pixels) : 0;
   e.mad_interior = e.pixels > e.edge_pixels ? in / double(e.pixels - e.edge_pixels) : 0;
-  if (e.interior_textured_pixels) {
-    e.top1_interior_textured = it_top1 / double(e.interior_textured_pixels);
-    e.within1_interior_textured = it_within1 / double(e.interior_textured_pixels);
-  }
   for (int c = 0; c < C; ++c) e.mad_by_class.push_back(cls_n[c] ? cls_err[c] / cls_n[c] : 0);
   e.seconds_per_mpixel = mpix > 0 ? seconds / mpix : 0;
   return e;

@@ -18,10 +18,9 @@ struct FcnEvaluation {
   double mape_discrete = 0, mape_continuous = -1;  // percent, finite-depth pixels
   double mad_textureless = 0, mad_textured = 0;    // of the model's best output
   double mad_edge = 0, mad_interior = 0;           // within metrics::kEdgeBandPx of a true Psi step, the rest
-  // Discrete top-1 / +-1 on textured pixels away from depth edges: the population of the classifier's
-  // single-Psi test patches, so the two stages' accuracies can be compared like for like.
-  std::size_t interior_textured_pixels = 0;
-  double top1_interior_textured = 0, within1_interior_textured = 0;
+  // The discrete confusion on textured pixels away from depth edges only: the population of the
+  // classifier's single-Psi test patches, so the two stages' top-1 / +-1 compare like for like.
+  metrics::ConfusionMatrix confusion_interior_textured{1};
   std::vector<double> class_psi, mad_by_class;     // by true class, best output
   std::vector<std::pair<float, float>> samples;    // (true, estimated) Psi, a seeded subsample
   struct ItemScore {
