@@ -33,7 +33,8 @@ extern "C" void phasebench_torch_command(const std::string& command, const json&
               {"seconds", rep.seconds}};
   } else if (command == "train fcn") {
     const fcn::FcnTrainSpec spec = fcn::load_fcn_train_spec(a.at("spec").get<std::string>());
-    const fcn::DepthModel m = fcn::train_fcn(spec, a.at("out").get<std::string>(), fs::path(a.at("work").get<std::string>()) / spec.name);
+    const fcn::DepthModel m = fcn::train_fcn(spec, a.at("out").get<std::string>(), fs::path(a.at("work").get<std::string>()) / spec.name,
+                                              fs::path(a.at("work").get<std::string>()) / "images");
     result = {{"out", a.at("out")}, {"training", m.provenance}};
   } else if (command == "fcn evaluate") {
     const std::string model = a.at("model").get<std::string>();

@@ -721,5 +721,29 @@ TEST(FcnSpec, BadFieldsAreNamed) {
   EXPECT_NE(msg(e).find("fcn.targets"), std::string::npos);
 }
 
+
+// The recipe's images set is named by content: the same images spec through the same camera is the
+// same folder whichever model asks (no identical 14-min sets per model name), and another mask or
+// another images spec is another folder (a stale set is never reused).
+TEST(FcnRecipe, ImagesSetIsNamedByCameraAndSpecContent) {
+  const fs::path root = fs::temp_directory_path() / "phasebench-images-location";
+  const fs::path src = fs::path(PHASEBENCH_SOURCE_DIR) / "configs" / "datasets";
+  const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+  const ImagesSetLocation a = images_set_location(src / "render-fcn180.json", cam, root);
+  const ImagesSetLocation b = images_set_location(src / "render-fcn180.json", simulate::load_camera("thesis-kowa"), root);
+  EXPECT_EQ(a.dir, b.dir);
+  EXPECT_EQ(a.camera_file, b.camera_file);
+  EXPECT_EQ(a.dir.parent_path(), root);
+  EXPECT_EQ(a.spec.at("camera").get<std::string>(), a.camera_file.string());
+  simulate::CameraConfig other = cam;
+  other.mask.phases_rad[0] += 1e-6;  // a learned mask one step away
+  const ImagesSetLocation c = images_set_location(src / "render-fcn180.json", other, root);
+  EXPECT_NE(c.dir, a.dir);
+  EXPECT_NE(c.camera_file, a.camera_file);
+  const ImagesSetLocation d = images_set_location(src / "render-fcn.json", cam, root);
+  EXPECT_NE(d.dir, a.dir);
+  EXPECT_EQ(d.camera_file, a.camera_file);  // one camera file per camera
+}
+
 }  // namespace
 }  // namespace phasebench::fcn

@@ -14,6 +14,7 @@
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/npy.h"
 #include "phasebench/core/rng.h"
+#include "phasebench/core/sha256.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/methods/sparse/edof.h"
@@ -148,6 +149,39 @@ TEST(Dictionary, ShippedModelLoadsAndIsCheckedAgainstItsHash) {
 }
 
 // --- multi-focus dictionary ---
+// A dictionary trained on a render set finds each of its images again although every render is
+// called rgb.exr: each record is matched by name and content (a name-only match took the first
+// scene's file for every record and refused the dictionary as "changed").
+TEST(Dictionary, TrainingFilesOfARenderSetAreFoundByContentNotOnlyName) {
+  const fs::path root = fs::temp_directory_path() / "phasebench-dict-sources";
+  fs::remove_all(root);
+  for (int k = 0; k < 3; ++k) {
+    fs::create_directories(root / "items" / ("s" + std::to_string(k)));
+    std::ofstream(root / "items" / ("s" + std::to_string(k)) / "rgb.exr") << "scene " << k;
+  }
+  Dictionary d;
+  d.provenance["image_sources"] = {(root / "items").string()};
+  d.provenance["sources"] = nlohmann::json::array();
+  for (int k : {0, 1, 2})
+    d.provenance["sources"].push_back({{"file", "rgb.exr"}, {"sha256", sha256_file(root / "items" / ("s" + std::to_string(k)) / "rgb.exr")}});
+  std::vector<fs::path> f = dictionary_training_files(d);
+  ASSERT_EQ(f.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(f[k], root / "items" / ("s" + std::to_string(k)) / "rgb.exr");
+  // A scene added to the source since is not a training image.
+  fs::create_directories(root / "items" / "s3");
+  std::ofstream(root / "items" / "s3" / "rgb.exr") << "scene 3";
+  EXPECT_EQ(dictionary_training_files(d).size(), 3u);
+  // A training image that changed is named.
+  std::ofstream(root / "items" / "s1" / "rgb.exr") << "edited";
+  try {
+    dictionary_training_files(d);
+    ADD_FAILURE() << "a changed training image was accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("has changed"), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
+}
+
 TEST(MultiFocus, ZeroContextBlurEqualsAFullConvolutionOfTheZeroPaddedAtom) {
   // Kernels with no symmetry (random taps, unit sum), so a flipped or transposed blur fails.
   std::vector<simulate::Kernel> k(3);

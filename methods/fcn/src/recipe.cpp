@@ -52,7 +52,22 @@ void plot_mask(const fs::path& out, OpticsLayer& initial, OpticsLayer& learned) 
 }
 }  // namespace
 
-DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::path& work) {
+ImagesSetLocation images_set_location(const fs::path& images_spec, const simulate::CameraConfig& camera, const fs::path& images_root) {
+  // Named by content only: the camera's JSON and the images spec's (not the model's name), so two
+  // models with the same camera and images spec find the same folder.
+  const std::string cam_text = camera.to_json().dump(1) + "\n";
+  const std::string cam_digest = sha256_hex(cam_text).substr(0, 12);
+  ImagesSetLocation loc;
+  loc.camera_file = fs::absolute(images_root / ("camera-" + cam_digest + ".json"));
+  loc.spec = load_json_file(images_spec.string());
+  loc.spec["camera"] = loc.camera_file.string();
+  loc.spec["name"] = loc.spec.value("name", std::string("images")) + "-camera-" + cam_digest;
+  const std::string key = loc.spec.dump() + "|" + cam_text;
+  loc.dir = images_root / ("images-" + sha256_hex(key).substr(0, 12));
+  return loc;
+}
+
+DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::path& work, const fs::path& images_root) {
   const auto t0 = std::chrono::steady_clock::now();
   torch::set_num_threads(spec.threads);
   torch::manual_seed(spec.seed);
@@ -118,14 +133,11 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
   model.camera = learned_camera;
   if (spec.stages_fcn) {
     // Stage 2: the images set from the renders, imaged with the learned mask.
-    json ispec = load_json_file(spec.images_spec.string());
-    const fs::path cam_file = fs::absolute(work / ("camera-" + spec.name + ".json"));
-    write_text_atomic(cam_file, learned_camera.to_json().dump(1) + "\n");
-    ispec["camera"] = cam_file.string();
-    ispec["name"] = ispec.value("name", std::string("images")) + "-" + spec.name;
-    // Keyed by the resolved spec, which holds the learned camera's content (not only its file name).
-    const simulate::DatasetSpec images_spec = simulate::parse_dataset_spec(ispec);
-    const fs::path images_dir = work / ("images-" + sha256_hex(images_spec.resolved.dump()).substr(0, 12));
+    const ImagesSetLocation loc = images_set_location(spec.images_spec, learned_camera, images_root.empty() ? work : images_root);
+    fs::create_directories(loc.camera_file.parent_path());
+    write_text_atomic(loc.camera_file, learned_camera.to_json().dump(1) + "\n");
+    const simulate::DatasetSpec images_spec = simulate::parse_dataset_spec(loc.spec);
+    const fs::path& images_dir = loc.dir;
     if (!fs::exists(images_dir / "manifest.json")) {
       spdlog::info("building the images set {} with the learned mask", images_dir.string());
       simulate::build_dataset(images_spec, images_dir);

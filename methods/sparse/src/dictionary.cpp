@@ -5,6 +5,7 @@
 #include <complex>
 #include <cstdlib>
 #include <numeric>
+#include <optional>
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
@@ -38,19 +39,23 @@ std::vector<fs::path> dictionary_training_files(const Dictionary& d) {
     const fs::path p = simulate::resolve_source(src);
     for (const auto& f : simulate::list_images(p)) all.push_back(f);
   }
+  // Each record is matched to a file of the same name and content, each file used once: by name
+  // alone would not do, every render of a set is called rgb.exr. Images added to a source since
+  // are ignored (the recorded set is the training set).
+  std::vector<std::string> digest(all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) digest[k] = sha256_file(all[k]);
+  std::vector<bool> used(all.size(), false);
   std::vector<fs::path> out;
   for (const auto& rec : d.provenance["sources"]) {
-    const std::string name = rec.at("file").get<std::string>();
-    bool found = false;
-    for (const auto& f : all)
-      if (f.filename() == name) {
-        if (sha256_file(f) != rec.at("sha256").get<std::string>())
-          throw UsageError("dictionary training image " + f.string() + " has changed since the dictionary was trained");
-        out.push_back(f);
-        found = true;
-        break;
-      }
-    if (!found) throw UsageError("dictionary training image " + name + " not found in its image_sources");
+    const std::string name = rec.at("file").get<std::string>(), sha = rec.at("sha256").get<std::string>();
+    std::optional<std::size_t> hit, same_name;
+    for (std::size_t k = 0; k < all.size() && !hit; ++k)
+      if (!used[k] && all[k].filename() == name) (digest[k] == sha ? hit : same_name) = k;
+    if (!hit && same_name)
+      throw UsageError("dictionary training image " + all[*same_name].string() + " has changed since the dictionary was trained");
+    if (!hit) throw UsageError("dictionary training image " + name + " not found in its image_sources");
+    used[*hit] = true;
+    out.push_back(all[*hit]);
   }
   return out;
 }

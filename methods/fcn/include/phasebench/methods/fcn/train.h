@@ -122,6 +122,19 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
 
 // The whole recipe: builds missing datasets, runs the stages (resuming), writes the model folder
 // (model.pt, model.json, camera.json with the learned mask, loss and mask plots, training.json).
-DepthModel train_fcn(const FcnTrainSpec& spec, const std::filesystem::path& out, const std::filesystem::path& work);
+// Checkpoints go to `work`; the whole-frame images set, imaged with the learned camera, goes to
+// `images_root` (default: `work`) named by the content of its spec and camera, so models that share
+// an images spec and end up with the same camera (every fixed-mask model; a resumed classifier)
+// share one set instead of building identical ones (14 min each for the 180 renders).
+DepthModel train_fcn(const FcnTrainSpec& spec, const std::filesystem::path& out, const std::filesystem::path& work,
+                     const std::filesystem::path& images_root = {});
+// Where train_fcn keeps the images set of `images_spec` imaged through `camera`: images_root /
+// images-<digest>, with the camera file images_root / camera-<digest of the camera>.json.
+struct ImagesSetLocation {
+  std::filesystem::path dir, camera_file;
+  nlohmann::json spec;  // the images spec to build, its camera the file above
+};
+ImagesSetLocation images_set_location(const std::filesystem::path& images_spec, const simulate::CameraConfig& camera,
+                                      const std::filesystem::path& images_root);
 
 }  // namespace phasebench::fcn
