@@ -20,7 +20,7 @@ using methods::Task;
 namespace {
 // The method options of the CLI, by their registry name; only those given reach the method.
 struct MethodOptions {
-  std::optional<std::string> model, dictionary, psis, atom_blur, descriptor, output;
+  std::optional<std::string> model, dictionary, psis, atom_blur, descriptor, output, prior;
   std::optional<int> stride, max_atoms;
   std::optional<double> smooth_px, min_texture, psi;
   bool fixed_point = false;
@@ -30,7 +30,7 @@ struct MethodOptions {
       if (v) j[k] = *v;
     };
     put("model", model), put("dictionary", dictionary), put("psis", psis), put("atom_blur", atom_blur);
-    put("descriptor", descriptor), put("output", output), put("stride", stride), put("max_atoms", max_atoms);
+    put("descriptor", descriptor), put("output", output), put("prior", prior), put("stride", stride), put("max_atoms", max_atoms);
     put("smooth_px", smooth_px), put("min_texture", min_texture);
     if (psi_is_option) put("psi", psi);
     if (fixed_point) j["fixed_point"] = true;
@@ -71,6 +71,7 @@ void add_method_options(CLI::App* c, MethodOptions& o, Task task) {
     c->add_flag("--fixed-point", o.fixed_point, "LISTA in the FPGA's 16-bit / 48-bit arithmetic (Sec. 4.5.2)");
   } else {
     c->add_option("--output", o.output, "FCN output: continuous or discrete");
+    c->add_option("--prior", o.prior, "FCN Psi prior: training (learned from its training frames) or flat (divided out)");
     c->add_option("--smooth-px", o.smooth_px, "Sparse depth: Gaussian sigma of the vote maps");
     c->add_option("--min-texture", o.min_texture, "Sparse depth: patches with less AC energy than this x the error target do not vote");
   }

@@ -53,7 +53,7 @@ void register_train(CLI::App& app) {
     auto* g = app.add_subcommand("fcn", "FCN depth model tools");
     g->require_subcommand(1);
     struct A {
-      std::string model, images, out, split = "test";
+      std::string model, images, out, split = "test", prior = "training";
       int shifts = 1;
     };
     auto a = std::make_shared<A>();
@@ -65,11 +65,26 @@ void register_train(CLI::App& app) {
     e->add_option("--shifts", a->shifts, "1: one pass; 2: shift-and-stitch, four passes at offsets {0, 8} px (stride 8, about 10x the time)")
         ->capture_default_str()
         ->check(CLI::IsMember({1, 2}));
+    e->add_option("--prior", a->prior, "training: the Psi prior the model learned from its training frames; flat: divided out (needs the model's class_prior)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"training", "flat"}));
     e->callback([a] {
       set_action([a] {
         check_output_folder("fcn evaluate", "--out", a->out, {}, {});
-        torch_command("fcn evaluate", {{"model", a->model}, {"images", a->images}, {"split", a->split}, {"out", a->out}, {"shifts", a->shifts}});
+        torch_command("fcn evaluate", {{"model", a->model}, {"images", a->images}, {"split", a->split}, {"out", a->out},
+                                       {"shifts", a->shifts}, {"prior", a->prior}});
       });
+    });
+    struct P {
+      std::string model, images, split = "train";
+    };
+    auto pa = std::make_shared<P>();
+    auto* p = g->add_subcommand("prior", "Record a model's training Psi prior (its images set's class shares) in its model.json");
+    p->add_option("--model", pa->model, "Model folder")->required();
+    p->add_option("--images", pa->images, "The images set the model's whole-frame stages trained on")->required();
+    p->add_option("--split", pa->split, "Split it trained on")->capture_default_str();
+    p->callback([pa] {
+      set_action([pa] { torch_command("fcn prior", {{"model", pa->model}, {"images", pa->images}, {"split", pa->split}}); });
     });
   }
 }

@@ -5,6 +5,8 @@
 #include <string>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
+#include "phasebench/core/sha256.h"
 #include "phasebench/methods/fcn/evaluate.h"
 #include "phasebench/methods/fcn/methods.h"
 #include "phasebench/methods/fcn/train.h"
@@ -39,9 +41,23 @@ extern "C" void phasebench_torch_command(const std::string& command, const json&
   } else if (command == "fcn evaluate") {
     const std::string model = a.at("model").get<std::string>();
     fcn::DepthModel m = fcn::load_model(model.empty() ? fcn::default_model_dir() : fs::path(model));
+    m.flat_prior = a.value("prior", std::string("training")) == "flat";
     const fcn::FcnEvaluation ev = fcn::evaluate_fcn(m, a.at("images").get<std::string>(), a.at("split").get<std::string>(), a.value("shifts", 1));
     fcn::write_evaluation(ev, m.camera, a.at("out").get<std::string>(), m.continuous ? "FCN (continuous)" : "FCN (discrete)");
     result = ev.to_json();
+  } else if (command == "fcn prior") {
+    const fs::path dir = a.at("model").get<std::string>(), images = a.at("images").get<std::string>();
+    const std::string split = a.at("split").get<std::string>();
+    const fcn::DepthModel m = fcn::load_model(dir);
+    const std::vector<double> prior = fcn::class_prior_of_set(images, split, m.net->spec().class_psi);
+    // The set must be one the model could have trained on: imaged through its optics.
+    const nlohmann::json manifest = load_json_file((images / "manifest.json").string());
+    if (!manifest.contains("camera")) throw UsageError("fcn prior --images: " + images.string() + " is not an images set (its manifest names no camera)");
+    const std::string why = fcn::unsuitable_camera(m, simulate::CameraConfig::from_json(manifest.at("camera")));
+    if (!why.empty()) throw UsageError("fcn prior --images: " + images.string() + " was imaged through another camera: " + why);
+    fcn::record_class_prior(dir, prior, {{"images_set", images.string()}, {"split", split},
+                                         {"manifest_sha256", sha256_file(images / "manifest.json")}});
+    result = {{"model", dir.string()}, {"class_prior", prior}};
   } else {
     throw Error("libphasebench_torch: unknown command " + command);
   }

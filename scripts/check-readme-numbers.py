@@ -99,6 +99,7 @@ def comparison(report):
 masks = comparison("reports/fcn/mask_comparison.json")  # the three shipped models (60 scenes)
 cmp180 = comparison("reports/fcn/compare-180/comparison.json")  # --out reports/fcn/compare-180: the 180-scene retrain
 shs = comparison("reports/fcn/shift-and-stitch/comparison.json")  # fcn evaluate --shifts 2 against one pass
+fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prior flat against the training prior
 
 
 C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60", "joint-180")  # the README table's column order
@@ -451,6 +452,27 @@ CHECKS = [
      [cmp180("learned60-180", "mad_psi_continuous"), lambda: 100 * cmp180("learned60-180", "top1")(), lambda: 100 * cmp180("learned60-180", "within1")(),
       render_sweep_pct(RSL, "fcn-learned60-180-discrete", "top1"), render_sweep_pct(RSL, "fcn-learned60-180-discrete", "within1")],
      [0.005, 0.05, 0.05, 0.05, 0.05]),
+    # The flat Psi prior: held-out frames (reports/fcn/flat-prior), the render and Kodak sweeps.
+    *[(r"\| `" + model + r"`, " + prior + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]" + (r", ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if change else "")
+       + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]; ([\d.]+) % / ([\d.]+) % \| " + (r"([\d.]+) \[([\d.]+), ([\d.]+)\] \|" if kodak else r"\|"),
+       [fp(label, "mad_psi_continuous"), fp(label, "mad_psi_ci95", 0), fp(label, "mad_psi_ci95", 1)]
+       + ([fp(label, "change_vs_learned60-180_percent", "mean"), fp(label, "change_vs_learned60-180_percent", "ci95", 0),
+           fp(label, "change_vs_learned60-180_percent", "ci95", 1)] if change else [])
+       + [psi_sweep("render-sweep", d, m, "metrics", "mad_psi", "mean"), psi_sweep("render-sweep", d, m, "metrics", "mad_psi", "ci95", 0),
+          psi_sweep("render-sweep", d, m, "metrics", "mad_psi", "ci95", 1),
+          render_sweep_pct(d, m + "-discrete", "top1"), render_sweep_pct(d, m + "-discrete", "within1")]
+       + ([sweep_fcn(kodak, "metrics", "mad_psi", "mean"), sweep_fcn(kodak, "metrics", "mad_psi", "ci95", 0),
+           sweep_fcn(kodak, "metrics", "mad_psi", "ci95", 1)] if kodak else []),
+       [0.0005, 0.005, 0.005] + ([0.05] * 3 if change else []) + [0.005] * 3 + [0.05] * 2
+       + ([0.005] * 3 if kodak else []))
+      for model, prior, label, change, d, m, kodak in (
+          ("learned60-mask-180", "training prior", "learned60-180", False, RSL, "fcn-learned60-180", None),
+          ("learned60-mask-180", "flat", "learned60-180-flat", True, RSL, "fcn-learned60-180-flat", None),
+          ("fixed-mask-180", "training prior", "fixed-180", False, RS, "fcn-fixed-mask-180", "fcn-fixed-mask-180"),
+          ("fixed-mask-180", "flat", "fixed-180-flat", False, RS, "fcn-fixed-mask-180-flat", "fcn-fixed-mask-180-flat"))],
+    (r"\| sparse depth \| \| \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \|",
+     [sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 0),
+      sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 1)], [0.005] * 3),
     # The held-out render sweep at exact class Psi (reports/fcn/render-sweep), learned60 then fixed.
     (r"\| discrete top-1 / ±1 \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % / ([\d.]+) % \| 68 % / 93 % \|",
      [render_sweep_pct(d, m + "-discrete", k) for d, m in ((RSL, "fcn-learned60-180"), (RS, "fcn-fixed-mask-180")) for k in ("top1", "within1")],

@@ -12,10 +12,10 @@ the learned and clear apertures against the fixed mask (the thesis: learned 5-10
 
 Writes models/fcn/NAME/validation/ (fcn evaluate) and reports/fcn/mask_comparison.{json,md}.
 
-Any other comparison on one set of held-out scenes: --model LABEL=MODEL_DIR[@IMAGES_DIR][#SHIFTS]
+Any other comparison on one set of held-out scenes: --model LABEL=MODEL_DIR[@IMAGES_DIR][#SHIFTS][+flat]
 (repeated; IMAGES_DIR defaults to the set the model was trained with, so an older model can be scored
 on a newer set's held-out scenes imaged through its own camera; SHIFTS 2 scores it with `fcn evaluate
---shifts 2`, shift-and-stitch), --reference LABEL (default the first) and
+--shifts 2`, shift-and-stitch; +flat with `--prior flat`, the training frames' Psi prior divided out), --reference LABEL (default the first) and
 --out DIR, which then holds DIR/LABEL/ (fcn evaluate) and DIR/comparison.{json,md}, e.g. the
 180-scene retrain (README "FCN depth"):
 
@@ -59,18 +59,21 @@ def main():
             label, sep, rest = m.partition("=")
             if not sep or not label or not rest:
                 sys.exit(f"compare masks: --model {m!r}: expected LABEL=MODEL_DIR[@IMAGES_DIR]")
+            rest, _, prior = rest.partition("+")
+            if prior not in ("", "flat"):
+                sys.exit(f"compare masks: --model {m!r}: the only suffix after + is flat")
             rest, _, shifts = rest.partition("#")
             if shifts not in ("", "1", "2"):
                 sys.exit(f"compare masks: --model {m!r}: SHIFTS must be 1 or 2")
             mdir, _, images = rest.partition("@")
-            entries.append((label, mdir, images or None, os.path.join(a.out, label), shifts or "1"))
+            entries.append((label, mdir, images or None, os.path.join(a.out, label), shifts or "1", prior or "training"))
         reference = a.reference or entries[0][0]
     else:
-        entries = [(label, os.path.join("models", "fcn", name), None, os.path.join("models", "fcn", name, "validation"), "1")
+        entries = [(label, os.path.join("models", "fcn", name), None, os.path.join("models", "fcn", name, "validation"), "1", "training")
                    for label, name in MODELS]
         reference = a.reference or "fixed"
     evs, names, model_of, images_of = {}, [], {}, {}
-    for label, mrel, images, vrel, shifts in entries:
+    for label, mrel, images, vrel, shifts, prior in entries:
         mdir = os.path.join(ROOT, mrel)
         if not os.path.exists(os.path.join(mdir, "training.json")):
             if a.model:
@@ -83,7 +86,8 @@ def main():
         val = os.path.join(ROOT, vrel)
         if not a.skip_evaluate:
             r = subprocess.run([B, "--log-level", "warn", "fcn", "evaluate", "--model", mdir, "--images", os.path.join(ROOT, images),
-                                "--split", "test", "--out", val] + (["--shifts", shifts] if shifts != "1" else []), cwd=ROOT)
+                                "--split", "test", "--out", val] + (["--shifts", shifts] if shifts != "1" else []) +
+                               (["--prior", prior] if prior != "training" else []), cwd=ROOT)
             if r.returncode:
                 sys.exit(f"compare masks: fcn evaluate {mrel} failed")
         evs[label] = json.load(open(os.path.join(val, "evaluation.json")))

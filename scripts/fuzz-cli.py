@@ -76,6 +76,8 @@ def main():
             ["render", "--count", v, "--out", f"{o}/rend"], ["render", "--count", "1", "--timeout-s", v, "--out", f"{o}/rend"],
             ["render", "--count", "1", "--samples", v, "--out", f"{o}/rend"],
             ["fcn", "evaluate", "--images", f"{D}/no_such_set", "--out", f"{o}/fe", "--shifts", v],
+            ["fcn", "evaluate", "--images", f"{D}/no_such_set", "--out", f"{o}/fe", "--prior", v],
+            ["depth", "--method", "fcn", "--raw", raw, "--out", f"{o}/p.exr", "--prior", v],
         ]
         if v != "0":  # --limit 0 is valid (every item): the whole reproduction, minutes on a clean clone
             cases.append(["reproduce", "sparse", "--limit", v, "--out", f"{o}/rs"])
@@ -90,6 +92,7 @@ def main():
             ["restore", "--method", "wiener-psi-map", "--raw", raw, "--psi-map", p, "--out", f"{o}/r.png"],
             ["train", "lista", "--spec", p, "--out", f"{o}/tl"], ["train", "fcn", "--spec", p, "--out", f"{o}/tf"],
             ["fcn", "evaluate", "--images", p, "--out", f"{o}/fe"], ["bench", "--suite", p, "--out", f"{o}/b"],
+            ["fcn", "prior", "--model", p, "--images", p],
             ["dataset", "build", "--spec", p, "--out", f"{o}/ds"], ["dataset", "verify", p], ["camera", "--camera", p],
             ["psfde", "--reference", p], ["regress", "--baseline", p, "--current", p],
             ["simulate", "--rgb", p, "--psi", "1", "--out", f"{o}/s"], ["simulate", "--rgb", f"{D}/rgb.png", "--psi-map", p, "--out", f"{o}/s"],

@@ -18,7 +18,7 @@ fcn::DepthModel& model() {
     const auto dir = fcn::default_model_dir();
     if (std::filesystem::exists(dir / "model.json")) return fcn::load_model(dir);
     fcn::NetSpec spec = fcn::NetSpec::from_json(nlohmann::json::object());
-    fcn::DepthModel f{fcn::DepthNet(spec), simulate::load_camera("thesis-kowa"), true, {}};
+    fcn::DepthModel f{fcn::DepthNet(spec), simulate::load_camera("thesis-kowa"), true, {}, {}, false};
     f.net->eval();
     std::fprintf(stderr, "bench_fcn: %s missing; timing an untrained network of the default architecture\n", dir.c_str());
     return f;

@@ -396,7 +396,7 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   // The evaluation's numbers against the same quantities computed here from the model's outputs on
   // the test frame (classes by the nearest class Psi, depth by Eq. 68 written out).
   const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
-  DepthModel m{net, cam, true, {}};
+  DepthModel m{net, cam, true, {}, {}, false};
   const FcnEvaluation e = evaluate_fcn(m, d, "test");
   EXPECT_EQ(e.pixels, std::size_t(192 * 96));
   fs::path item;
@@ -580,7 +580,7 @@ TEST(FcnModel, ShiftAndStitchIsTheMeanOfFourMovedPasses) {
   torch::manual_seed(21);
   DepthNet net(three_classes());
   net->eval();
-  DepthModel m{net, simulate::load_camera("thesis-kowa"), true, {}};
+  DepthModel m{net, simulate::load_camera("thesis-kowa"), true, {}, {}, false};
   Image raw(80, 48, 1);
   Rng rng(5);
   for (float& v : raw.data) v = float(rng.uniform());
@@ -645,7 +645,7 @@ TEST(FcnModel, InferenceUpsamplingAndFusedArgMaxAreTheTensorVersions) {
 TEST(FcnModel, SaveLoadRoundTripAndCorruptWeights) {
   const fs::path w = temp_dir("model");
   torch::manual_seed(4);
-  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), false, {{"note", "test"}}};
+  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), false, {{"note", "test"}}, {}, false};
   save_model(m, w);
   DepthModel l = load_model(w);
   const auto a = m.net->parameters(), b = l.net->parameters();
@@ -665,7 +665,7 @@ TEST(FcnModel, SaveLoadRoundTripAndCorruptWeights) {
 
 TEST(FcnModel, HardInputsGiveFiniteBoundedOutput) {
   torch::manual_seed(5);
-  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), true, {}};
+  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), true, {}, {}, false};
   {
     torch::NoGradGuard ng;
     m.net->regress->weight.fill_(100.0f);  // an extreme head: the output must still stay bounded
@@ -721,6 +721,73 @@ TEST(FcnSpec, BadFieldsAreNamed) {
   EXPECT_NE(msg(e).find("fcn.targets"), std::string::npos);
 }
 
+
+// A flat Psi prior (DepthModel::flat_prior) against the training path written out: softmax of the
+// eval-mode scores minus log class_prior, interpolated, its arg max (discrete) or regression
+// (continuous). A uniform class_prior changes nothing; a skewed one moves some pixels' class; a
+// model without class_prior is refused.
+TEST(FcnModel, FlatPriorDividesTheClassProbabilitiesByTheTrainingPrior) {
+  torch::manual_seed(23);
+  DepthNet net(three_classes());
+  net->eval();
+  DepthModel m{net, simulate::load_camera("thesis-kowa"), true, {}, {0.8, 0.15, 0.05}, true};
+  Image raw(80, 48, 1);
+  Rng rng(7);
+  for (float& v : raw.data) v = float(rng.uniform());
+  torch::NoGradGuard ng;
+  const torch::Tensor x = raw_tensor(raw);
+  const torch::Tensor log_prior = torch::tensor(std::vector<double>{0.8, 0.15, 0.05}).log().to(torch::kFloat32).view({1, 3, 1, 1});
+  const torch::Tensor low = torch::softmax(net->scores(x) - log_prior, 1);
+  const torch::Tensor cls = upsample16(low, 48, 80)[0].argmax(0);
+  const torch::Tensor ref_psi = upsample16(net->regress(low), 48, 80)[0][0].clamp(-4.5, 10.5);
+  const DepthEstimate disc = estimate_depth(m, raw, Output::Discrete, 1), cont = estimate_depth(m, raw, Output::Continuous, 1);
+  const auto& cp = net->spec().class_psi;
+  int mismatched = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int xx = 0; xx < 80; ++xx) mismatched += disc.psi.at(xx, y) != float(cp[std::size_t(cls[y][xx].item<std::int64_t>())]);
+  EXPECT_LE(mismatched, 2);  // ties of the interpolation only
+  const torch::Tensor got = torch::from_blob(const_cast<float*>(cont.psi.data.data()), {48, 80}, torch::kFloat32);
+  EXPECT_LT((got - ref_psi).abs().max().item<double>(), 1e-4);
+  // The skewed prior moves classes; a uniform one is the training output exactly.
+  m.flat_prior = false;
+  const DepthEstimate plain = estimate_depth(m, raw, Output::Discrete, 1);
+  int moved = 0;
+  for (std::size_t i = 0; i < plain.psi.data.size(); ++i) moved += plain.psi.data[i] != disc.psi.data[i];
+  EXPECT_GT(moved, 0);
+  m.flat_prior = true;
+  m.class_prior = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  const DepthEstimate uniform = estimate_depth(m, raw, Output::Discrete, 1);
+  int changed = 0;
+  for (std::size_t i = 0; i < plain.psi.data.size(); ++i) changed += plain.psi.data[i] != uniform.psi.data[i];
+  EXPECT_LE(changed, 2);  // a constant shift of the scores: rounding at ties only
+  m.class_prior.clear();
+  EXPECT_THROW(estimate_depth(m, raw, Output::Discrete, 1), UsageError);
+}
+
+// The recorded prior is the share of each class in the items' Psi histograms, by the targets' rule
+// (nearest class centre, ties to even, clamped to the end classes), over the named split only.
+TEST(FcnRecipe, ClassPriorCountsTheSplitsHistogramsByNearestClass) {
+  const fs::path dir = fs::temp_directory_path() / "phasebench-class-prior";
+  fs::remove_all(dir);
+  const auto item = [&](const std::string& id, const json& hist) {
+    fs::create_directories(dir / "items" / id);
+    std::ofstream(dir / "items" / id / "meta.json") << json{{"psi", {{"histogram", hist}}}}.dump();
+  };
+  item("a", json::array({{{"psi", -1.2}, {"pixels", 3}}, {{"psi", -0.5}, {"pixels", 2}}, {{"psi", 0.4}, {"pixels", 1}},
+                         {{"psi", 0.7}, {"pixels", 7}}}));
+  item("b", json::array({{{"psi", 1.5}, {"pixels", 4}}, {{"psi", 3.0}, {"pixels", 10}}}));  // 3.0: beyond the last class
+  item("c", json::array({{{"psi", 0.0}, {"pixels", 1000}}}));                              // the other split
+  std::ofstream(dir / "manifest.json") << json{{"splits", {{"train", {"a", "b"}}, {"test", {"c"}}}}}.dump();
+  // Classes -1, 0, 1: -1.2 -> -1; -0.5 -> -1 (tie, to even: index 0); 0.4 -> 0; 0.7 -> 1 (nearest, not
+  // the class below); 1.5 -> 1 (tie, index 2); 3.0 -> 1.
+  const std::vector<double> p = class_prior_of_set(dir, "train", {-1, 0, 1});
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_NEAR(p[0], 5.0 / 27, 1e-12);
+  EXPECT_NEAR(p[1], 1.0 / 27, 1e-12);
+  EXPECT_NEAR(p[2], 21.0 / 27, 1e-12);
+  EXPECT_THROW(class_prior_of_set(dir, "validation", {-1, 0, 1}), UsageError);
+  fs::remove_all(dir);
+}
 
 // The recipe's images set is named by content: the same images spec through the same camera is the
 // same folder whichever model asks (no identical 14-min sets per model name), and another mask or

@@ -243,7 +243,25 @@ void save_model(const DepthModel& m, const fs::path& dir) {
             {"continuous", m.continuous},
             {"weights_sha256", sha256_file(pt)},
             {"provenance", m.provenance}};
+  if (!m.class_prior.empty()) j["class_prior"] = m.class_prior;
   write_text_atomic(dir / "model.json", j.dump(1) + "\n");
+}
+
+void record_class_prior(const fs::path& dir, const std::vector<double>& prior, const json& source) {
+  const fs::path mj = dir / "model.json";
+  json j = load_json_file(mj.string());
+  const int classes = NetSpec::from_json(j.at("network")).classes();
+  if (int(prior.size()) != classes)
+    throw UsageError("class prior: " + std::to_string(prior.size()) + " shares for a model of " + std::to_string(classes) + " classes");
+  double sum = 0;
+  for (double p : prior) {
+    if (!std::isfinite(p) || p < 0) throw UsageError("class prior: shares must be finite and >= 0");
+    sum += p;
+  }
+  if (std::abs(sum - 1) > 1e-6) throw UsageError("class prior: shares sum to " + std::to_string(sum) + ", not 1");
+  j["class_prior"] = prior;
+  j["class_prior_source"] = source;
+  write_text_atomic(mj, j.dump(1) + "\n");
 }
 
 DepthModel load_model(const fs::path& dir) {
@@ -263,6 +281,12 @@ DepthModel load_model(const fs::path& dir) {
   m.camera = simulate::CameraConfig::from_json(j.at("camera"));
   m.continuous = j.value("continuous", false);
   m.provenance = j.value("provenance", json::object());
+  if (j.contains("class_prior")) {
+    m.class_prior = j.at("class_prior").get<std::vector<double>>();
+    if (int(m.class_prior.size()) != m.net->spec().classes())
+      throw UsageError(mj.string() + ": class_prior has " + std::to_string(m.class_prior.size()) + " shares for " +
+                       std::to_string(m.net->spec().classes()) + " classes");
+  }
   return m;
 }
 
@@ -392,7 +416,17 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   m.net->eval();
   const torch::Tensor x = raw_tensor(raw);
   if (shifts != 1 && shifts != 2) throw UsageError("FCN depth: shifts must be 1 or 2");
-  const torch::Tensor low = torch::softmax(m.net->inference_scores(x), 1);  // [1, C, H/16, W/16]
+  torch::Tensor log_prior;
+  if (m.flat_prior) {
+    if (int(m.class_prior.size()) != m.net->spec().classes())
+      throw UsageError("FCN depth: a flat Psi prior needs the model's class_prior (none recorded in its model.json; `phasebench fcn prior`)");
+    log_prior = torch::tensor(m.class_prior, torch::kFloat64).clamp_min(1e-6).log().to(torch::kFloat32).view({1, -1, 1, 1});
+  }
+  const auto probs_of = [&](const torch::Tensor& in) {
+    const torch::Tensor s = m.net->inference_scores(in);
+    return torch::softmax(log_prior.defined() ? s - log_prior : s, 1);
+  };
+  const torch::Tensor low = probs_of(x);  // [1, C, H/16, W/16]
   const std::int64_t H = x.size(2), W = x.size(3);
   torch::Tensor psi, conf;
   if (shifts == 2 && H >= 32 && W >= 32) {
@@ -402,8 +436,8 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
     torch::Tensor sum;
     for (std::int64_t sy : {0, 8})
       for (std::int64_t sx : {0, 8}) {
-        const torch::Tensor lo = (sx || sy) ? torch::softmax(m.net->inference_scores(F::pad(
-                                                   x, F::PadFuncOptions({sx, sx ? kStride - sx : 0, sy, sy ? kStride - sy : 0}).mode(torch::kReflect))), 1)
+        const torch::Tensor lo = (sx || sy) ? probs_of(F::pad(x, F::PadFuncOptions({sx, sx ? kStride - sx : 0, sy, sy ? kStride - sy : 0})
+                                                                  .mode(torch::kReflect)))
                                             : low;
         const torch::Tensor p = upsample16_inference(lo, H + (sy ? kStride : 0), W + (sx ? kStride : 0)).slice(1, sy, sy + H).slice(2, sx, sx + W);
         sum = sum.defined() ? sum + p : p.clone();

@@ -1,7 +1,10 @@
 // train_fcn: the whole recipe of train.h, stage after stage, resuming from work/.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <numeric>
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
@@ -65,6 +68,27 @@ ImagesSetLocation images_set_location(const fs::path& images_spec, const simulat
   const std::string key = loc.spec.dump() + "|" + cam_text;
   loc.dir = images_root / ("images-" + sha256_hex(key).substr(0, 12));
   return loc;
+}
+
+std::vector<double> class_prior_of_set(const fs::path& images_dir, const std::string& split, const std::vector<double>& class_psi) {
+  if (class_psi.size() < 2) throw UsageError("class prior: needs at least two classes");
+  const json manifest = load_json_file((images_dir / "manifest.json").string());
+  if (!manifest.contains("splits") || !manifest["splits"].contains(split))
+    throw UsageError("class prior: " + images_dir.string() + " has no split " + split);
+  const double lo = class_psi.front(), step = class_psi[1] - class_psi[0];
+  std::vector<double> counts(class_psi.size(), 0.0);
+  for (const auto& id : manifest["splits"][split]) {
+    const json meta = load_json_file((images_dir / "items" / id.get<std::string>() / "meta.json").string());
+    for (const auto& b : meta.at("psi").at("histogram")) {
+      // The training targets' rule: round((psi - lo) / step), clamped to the classes (ties to even, as torch).
+      const double k = std::clamp(std::nearbyint((b.at("psi").get<double>() - lo) / step), 0.0, double(class_psi.size() - 1));
+      counts[std::size_t(k)] += b.at("pixels").get<double>();
+    }
+  }
+  const double total = std::accumulate(counts.begin(), counts.end(), 0.0);
+  if (total <= 0) throw UsageError("class prior: split " + split + " of " + images_dir.string() + " has no pixels");
+  for (double& c : counts) c /= total;
+  return counts;
 }
 
 DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::path& work, const fs::path& images_root) {
@@ -143,6 +167,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
       simulate::build_dataset(images_spec, images_dir);
     }
     const ImageSet train_set = load_image_set(images_dir, "train");
+    model.class_prior = class_prior_of_set(images_dir, "train", net->spec().class_psi);
     spdlog::info("FCN {}: {} training frames", spec.name, train_set.raw.size());
     const FcnReport f1 = train_fcn_discrete(net, train_set, spec.fcn, derive_seed(spec.seed, 3), work / "fcn.pt");
     model.continuous = false;

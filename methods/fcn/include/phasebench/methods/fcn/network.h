@@ -66,6 +66,12 @@ struct DepthModel {
   simulate::CameraConfig camera;
   bool continuous = false;
   nlohmann::json provenance;
+  // Share of the training frames' pixels in each class (model.json "class_prior"; empty where not
+  // recorded). The whole-frame stages learn this Psi prior along with the blur.
+  std::vector<double> class_prior;
+  // Run time, not saved: divide the class probabilities by class_prior (renormalised), i.e. read
+  // Psi under a flat prior instead of the training scenes' (label-shift correction).
+  bool flat_prior = false;
 };
 // Non-empty: why the model cannot read raws of `camera` (the one rule, used wherever a model meets
 // a camera): a model reads only raws imaged through the optics it was trained for, so any difference
@@ -74,6 +80,9 @@ struct DepthModel {
 std::string unsuitable_camera(const DepthModel& m, const simulate::CameraConfig& camera);
 void save_model(const DepthModel& m, const std::filesystem::path& dir);
 DepthModel load_model(const std::filesystem::path& dir);  // checks the SHA-256; clear errors
+// Writes class_prior (one share per class, summing to 1) and where it came from into an existing
+// model folder's model.json (atomically; model.pt and its SHA-256 are left as they are).
+void record_class_prior(const std::filesystem::path& dir, const std::vector<double>& prior, const nlohmann::json& source);
 // The model the CLI and the suites use when none is named: the 180-scene set's learned-mask model
 // (models/README.md; `default` is the older 60-scene model of the same mask).
 inline constexpr const char* kDefaultModel = "learned60-mask-180";
@@ -91,6 +100,8 @@ struct DepthEstimate {
 // with the input moved by {0, 8} px in x and y (even offsets keep the CFA phase; reflected borders),
 // an effective stride 8 at four network passes and the class maps materialised (the discrete map
 // 10.6x the one-pass time: reports/fcn/shift-and-stitch); 1: one pass (the default).
+// With m.flat_prior the scores are lowered by log class_prior before the softmax (an error if the
+// model has none recorded).
 DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int threads = 0, int shifts = 1);
 // The padded [1, 1, H16, W16] input tensor of a raw image.
 torch::Tensor raw_tensor(const Image& raw);

@@ -128,6 +128,10 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
 // share one set instead of building identical ones (14 min each for the 180 renders).
 DepthModel train_fcn(const FcnTrainSpec& spec, const std::filesystem::path& out, const std::filesystem::path& work,
                      const std::filesystem::path& images_root = {});
+// Share of the pixels of one split of an images set in each class (nearest class centre, as the
+// training targets), summed from the items' Psi histograms (meta.json "psi.histogram"; no image read).
+std::vector<double> class_prior_of_set(const std::filesystem::path& images_dir, const std::string& split,
+                                       const std::vector<double>& class_psi);
 // Where train_fcn keeps the images set of `images_spec` imaged through `camera`: images_root /
 // images-<digest>, with the camera file images_root / camera-<digest of the camera>.json.
 struct ImagesSetLocation {
