@@ -187,6 +187,8 @@ std::vector<Case> cases() {
       {"silent-wrong", "metrics NaN test image", "metrics --ref {D}/lin.exr --test {D}/nan.exr", 2, {"nan", "(3, 2)"}},
       {"silent-wrong", "metrics NaN masked and counted", "metrics --json --mask-non-finite --ref {D}/lin.exr --test {D}/nan.exr", 0,
        {"\"non_finite_masked\": 1"}},
+      {"silent-wrong", "fcn flat prior without a recorded one", "depth --method fcn --model default --prior flat --raw {D}/sim/raw.png --out {D}/o/flat.exr",
+       2, {"class_prior", "fcn prior"}},
       {"silent-wrong", "metrics depth from a PNG", "metrics --kind depth --ref {D}/depth.png --test {D}/depth.png", 2, {"EXR"}},
       {"silent-wrong", "restore --noise-dn nan", restore + " --noise-dn nan --out {D}/o/r.png", 2, {"--noise-dn"}},
       {"silent-wrong", "restore --noise-dn -3", restore + " --noise-dn -3 --out {D}/o/r.png", 2, {"--noise-dn"}},
