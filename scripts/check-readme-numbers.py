@@ -99,6 +99,7 @@ def comparison(report):
 masks = comparison("reports/fcn/mask_comparison.json")  # the three shipped models (60 scenes)
 cmp180 = comparison("reports/fcn/compare-180/comparison.json")  # --out reports/fcn/compare-180: the 180-scene retrain
 shs = comparison("reports/fcn/shift-and-stitch/comparison.json")  # fcn evaluate --shifts 2 against one pass
+cft = comparison("reports/fcn/continuous-finetune/comparison.json")  # the continuous stage's variants
 fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prior flat against the training prior
 
 
@@ -452,6 +453,30 @@ CHECKS = [
      [cmp180("learned60-180", "mad_psi_continuous"), lambda: 100 * cmp180("learned60-180", "top1")(), lambda: 100 * cmp180("learned60-180", "within1")(),
       render_sweep_pct(RSL, "fcn-learned60-180-discrete", "top1"), render_sweep_pct(RSL, "fcn-learned60-180-discrete", "within1")],
      [0.005, 0.05, 0.05, 0.05, 0.05]),
+    # The continuous stage fine-tuned longer (reports/fcn/continuous-finetune).
+    (r"it barely moves: MAD ([\d.]+) \[([\d.]+), ([\d.]+)\] against ([\d.]+), and ([\d.]+) with the flat prior\nagainst `learned60-mask-180`'s ([\d.]+):",
+     [psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180", "metrics", "mad_psi", "mean"),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180", "metrics", "mad_psi", "ci95", 0),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180", "metrics", "mad_psi", "ci95", 1),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-180", "metrics", "mad_psi", "mean"),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180-flat", "metrics", "mad_psi", "mean"),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-180-flat", "metrics", "mad_psi", "mean")], [0.005] * 6),
+    (r"\(`learned60-ft-180`, not yet the suites' model\) reads the same scenes to MAD ([\d.]+)\.",
+     [cft("learned60-ft-180", "mad_psi_continuous")], [0.005]),
+    (r"lowers the held-out\n  MAD by ([\d.]+) % \[−([\d.]+), −([\d.]+)\] to ([\d.]+) \(MAPE ([\d.]+) %\)",
+     [lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "mean")(), lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "ci95", 0)(),
+      lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "ci95", 1)(), cft("learned60-ft-180", "mad_psi_continuous"),
+      cft("learned60-ft-180", "mape_percent_continuous")], [0.05, 0.05, 0.05, 0.005, 0.05]),
+    *[(r"\| " + re.escape(row) + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"— " if label == "learned60-180" else r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] ")
+       + r"\| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
+       [cft(label, "mad_psi_continuous"), cft(label, "mad_psi_ci95", 0), cft(label, "mad_psi_ci95", 1)]
+       + ([] if label == "learned60-180" else [cft(label, "change_vs_learned60-180_percent", "mean"), cft(label, "change_vs_learned60-180_percent", "ci95", 0),
+                                               cft(label, "change_vs_learned60-180_percent", "ci95", 1)])
+       + [lambda label=label: 100 * cft(label, "top1")(), lambda label=label: 100 * cft(label, "within1")(), cft(label, "mape_percent_continuous"),
+          cft(label, "mad_psi_textureless")],
+       [0.0005, 0.005, 0.005] + ([] if label == "learned60-180" else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
+      for row, label in (("10 epochs, classifier layers × 0.01 (`learned60-mask-180`)", "learned60-180"), ("30 epochs, × 0.1", "ft01-30"),
+                         ("30 epochs, × 0.3", "ft03-30"), ("30 epochs, × 1", "ft1-30"), ("60 epochs, × 0.1 (`learned60-ft-180`)", "learned60-ft-180"))],
     # The flat Psi prior: held-out frames (reports/fcn/flat-prior), the render and Kodak sweeps.
     *[(r"\| `" + model + r"`, " + prior + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]" + (r", ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if change else "")
        + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]; ([\d.]+) % / ([\d.]+) % \| " + (r"([\d.]+) \[([\d.]+), ([\d.]+)\] \|" if kodak else r"\|"),

@@ -42,7 +42,8 @@ json FcnEvaluation::to_json() const {
             {"within1_class_centre_interior_textured", confusion_class_centre_interior_textured.within(1)},
             {"mad_psi_by_true_class", mad_by_class},
             {"seconds_per_mpixel", seconds_per_mpixel},
-            {"shifts", shifts}};
+            {"shifts", shifts},
+            {"prior", flat_prior ? "flat" : "training"}};
   if (mad_continuous >= 0) j.update({{"mad_psi_continuous", mad_continuous}, {"mape_percent_continuous", mape_continuous}});
   json per = json::array();
   for (const auto& it : items) per.push_back({{"id", it.id}, {"source", it.source}, {"pixels", it.pixels}, {"mad_psi", it.mad}});
@@ -59,6 +60,7 @@ FcnEvaluation evaluate_fcn(DepthModel& m, const fs::path& dir, const std::string
   FcnEvaluation e;
   e.confusion = metrics::ConfusionMatrix(C);
   e.shifts = shifts;
+  e.flat_prior = m.flat_prior;
   e.confusion_interior_textured = metrics::ConfusionMatrix(C);
   e.confusion_class_centre = metrics::ConfusionMatrix(C);
   e.confusion_class_centre_interior_textured = metrics::ConfusionMatrix(C);

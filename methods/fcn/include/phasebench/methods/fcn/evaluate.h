@@ -15,6 +15,7 @@ struct FcnEvaluation {
   metrics::ConfusionMatrix confusion{1};
   std::size_t pixels = 0, textureless_pixels = 0, edge_pixels = 0;
   int shifts = 1;  // estimate_depth's shift-and-stitch passes per axis
+  bool flat_prior = false;  // the model's training Psi prior divided out (DepthModel::flat_prior)
   double mad_discrete = 0, mad_continuous = -1;    // -1: no regression head
   double mape_discrete = 0, mape_continuous = -1;  // percent, finite-depth pixels
   double mad_textureless = 0, mad_textured = 0;    // of the model's best output
