@@ -49,12 +49,12 @@ extern "C" void phasebench_torch_command(const std::string& command, const json&
     const fs::path dir = a.at("model").get<std::string>(), images = a.at("images").get<std::string>();
     const std::string split = a.at("split").get<std::string>();
     const fcn::DepthModel m = fcn::load_model(dir);
-    const std::vector<double> prior = fcn::class_prior_of_set(images, split, m.net->spec().class_psi);
     // The set must be one the model could have trained on: imaged through its optics.
     const nlohmann::json manifest = load_json_file((images / "manifest.json").string());
     if (!manifest.contains("camera")) throw UsageError("fcn prior --images: " + images.string() + " is not an images set (its manifest names no camera)");
     const std::string why = fcn::unsuitable_camera(m, simulate::CameraConfig::from_json(manifest.at("camera")));
     if (!why.empty()) throw UsageError("fcn prior --images: " + images.string() + " was imaged through another camera: " + why);
+    const std::vector<double> prior = fcn::class_prior_of_set(images, split, m.net->spec().class_psi);
     fcn::record_class_prior(dir, prior, {{"images_set", images.string()}, {"split", split},
                                          {"manifest_sha256", sha256_file(images / "manifest.json")}});
     result = {{"model", dir.string()}, {"class_prior", prior}};

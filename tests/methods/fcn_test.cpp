@@ -13,6 +13,7 @@
 #include "phasebench/core/json_fields.h"
 #include "phasebench/core/npy.h"
 #include "phasebench/core/rng.h"
+#include "phasebench/core/sha256.h"
 #include "phasebench/methods/fcn/evaluate.h"
 #include "phasebench/methods/fcn/train.h"
 #include "phasebench/metrics/texture.h"
@@ -721,6 +722,29 @@ TEST(FcnSpec, BadFieldsAreNamed) {
   EXPECT_NE(msg(e).find("fcn.targets"), std::string::npos);
 }
 
+
+// class_prior round trip: saved with the model, recorded into an existing model.json (model.pt
+// untouched), and refused by the same rule on write and on read (length, NaN, negative, sum).
+TEST(FcnModel, ClassPriorIsRecordedAndCheckedOnWriteAndRead) {
+  const fs::path w = temp_dir("prior");
+  torch::manual_seed(4);
+  DepthModel m{DepthNet(three_classes()), simulate::load_camera("thesis-kowa"), false, {}, {0.5, 0.3, 0.2}, false};
+  save_model(m, w);
+  EXPECT_EQ(load_model(w).class_prior, (std::vector<double>{0.5, 0.3, 0.2}));
+  const std::string weights = sha256_file(w / "model.pt");
+  record_class_prior(w, {0.2, 0.2, 0.6}, {{"images_set", "test"}});
+  EXPECT_EQ(load_model(w).class_prior, (std::vector<double>{0.2, 0.2, 0.6}));
+  EXPECT_EQ(sha256_file(w / "model.pt"), weights);
+  for (const std::vector<double>& bad : {std::vector<double>{0.5, 0.5}, {0.5, 0.6, -0.1}, {0.5, 0.3, 0.3}, {std::nan(""), 0.5, 0.5}})
+    EXPECT_THROW(record_class_prior(w, bad, json::object()), UsageError);
+  json j = load_json_file((w / "model.json").string());
+  for (const json& bad : {json{0.2, 0.2}, json{0.2, -0.2, 1.0}, json{0.2, "x", 0.8}, json("flat")}) {
+    j["class_prior"] = bad;
+    std::ofstream(w / "model.json") << j.dump();
+    EXPECT_THROW(load_model(w), UsageError) << bad.dump();
+  }
+  fs::remove_all(w);
+}
 
 // A flat Psi prior (DepthModel::flat_prior) against the training path written out: softmax of the
 // eval-mode scores minus log class_prior, interpolated, its arg max (discrete) or regression

@@ -247,18 +247,24 @@ void save_model(const DepthModel& m, const fs::path& dir) {
   write_text_atomic(dir / "model.json", j.dump(1) + "\n");
 }
 
+namespace {
+// The one rule for a class prior, whether written or read: one finite share >= 0 per class, sum 1.
+void check_class_prior(const std::vector<double>& prior, int classes, const std::string& where) {
+  if (int(prior.size()) != classes)
+    throw UsageError(where + ": class_prior has " + std::to_string(prior.size()) + " shares for " + std::to_string(classes) + " classes");
+  double sum = 0;
+  for (double p : prior) {
+    if (!std::isfinite(p) || p < 0) throw UsageError(where + ": class_prior shares must be finite and >= 0");
+    sum += p;
+  }
+  if (std::abs(sum - 1) > 1e-6) throw UsageError(where + ": class_prior shares sum to " + std::to_string(sum) + ", not 1");
+}
+}  // namespace
+
 void record_class_prior(const fs::path& dir, const std::vector<double>& prior, const json& source) {
   const fs::path mj = dir / "model.json";
   json j = load_json_file(mj.string());
-  const int classes = NetSpec::from_json(j.at("network")).classes();
-  if (int(prior.size()) != classes)
-    throw UsageError("class prior: " + std::to_string(prior.size()) + " shares for a model of " + std::to_string(classes) + " classes");
-  double sum = 0;
-  for (double p : prior) {
-    if (!std::isfinite(p) || p < 0) throw UsageError("class prior: shares must be finite and >= 0");
-    sum += p;
-  }
-  if (std::abs(sum - 1) > 1e-6) throw UsageError("class prior: shares sum to " + std::to_string(sum) + ", not 1");
+  check_class_prior(prior, NetSpec::from_json(j.at("network")).classes(), mj.string());
   j["class_prior"] = prior;
   j["class_prior_source"] = source;
   write_text_atomic(mj, j.dump(1) + "\n");
@@ -282,10 +288,11 @@ DepthModel load_model(const fs::path& dir) {
   m.continuous = j.value("continuous", false);
   m.provenance = j.value("provenance", json::object());
   if (j.contains("class_prior")) {
+    if (!j.at("class_prior").is_array()) throw UsageError(mj.string() + ": class_prior must be an array of shares");
+    for (const auto& v : j.at("class_prior"))
+      if (!v.is_number()) throw UsageError(mj.string() + ": class_prior must be an array of shares");
     m.class_prior = j.at("class_prior").get<std::vector<double>>();
-    if (int(m.class_prior.size()) != m.net->spec().classes())
-      throw UsageError(mj.string() + ": class_prior has " + std::to_string(m.class_prior.size()) + " shares for " +
-                       std::to_string(m.net->spec().classes()) + " classes");
+    check_class_prior(m.class_prior, m.net->spec().classes(), mj.string());
   }
   return m;
 }
