@@ -58,7 +58,7 @@ void register_train(CLI::App& app) {
     };
     auto a = std::make_shared<A>();
     auto* e = g->add_subcommand("evaluate", "Confusion matrix, top-1/+-1, MAD, MAPE, error vs Psi, textureless, Fig. 52 on an images set");
-    e->add_option("--model", a->model, "Model folder (default: models/fcn/learned60-mask-180)");
+    e->add_option("--model", a->model, "Model folder (default: models/fcn/learned60-ft-180, kDefaultModel)");
     e->add_option("--images", a->images, "An images set imaged with the model's camera (camera.json)")->required();
     e->add_option("--split", a->split, "Split to score")->capture_default_str();
     e->add_option("--out", a->out, "Report folder")->required();

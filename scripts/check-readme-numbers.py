@@ -101,6 +101,7 @@ cmp180 = comparison("reports/fcn/compare-180/comparison.json")  # --out reports/
 shs = comparison("reports/fcn/shift-and-stitch/comparison.json")  # fcn evaluate --shifts 2 against one pass
 cft = comparison("reports/fcn/continuous-finetune/comparison.json")  # the continuous stage's variants
 fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prior flat against the training prior
+cftx = comparison("reports/fcn/compare-ft/comparison.json")  # both masks with the longer continuous stage
 
 
 C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60", "joint-180")  # the README table's column order
@@ -334,7 +335,7 @@ CHECKS = [
     (r"Sparse depth reads Ψ to MAD ([\d.]+) on Kodak\nat Ψ = 8 and ([\d.]+) on the planes scenes, but only ([\d.]+) on the rendered scenes \(a constant guess: ([\d.]+)\)\.",
      [lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
       lbm("render-quick", "sparse-depth", "mad_psi"), lbm("render-quick", "constant-psi", "mad_psi")], [0.05] * 4),
-    (r"the planes scenes \(MAD ([\d.]+) against ([\d.]+)\) but not at a uniform Ψ = 8 \(([\d.]+) against ([\d.]+);",
+    (r"the planes scenes \(MAD ([\d.]+) against ([\d.]+); 0.84 before the fine-tune\) but not at a uniform Ψ = 8 \(([\d.]+) against ([\d.]+);",
      [lbm("kodak-planes", "fcn-fixed-mask", "mad_psi"), lbm("kodak-planes", "sparse-depth", "mad_psi"),
       lbm("kodak-uniform-psi8", "fcn-fixed-mask", "mad_psi"), lbm("kodak-uniform-psi8", "sparse-depth", "mad_psi")], [0.05] * 4),
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
@@ -461,7 +462,7 @@ CHECKS = [
       psi_sweep("render-sweep", RSL, "fcn-learned60-180", "metrics", "mad_psi", "mean"),
       psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180-flat", "metrics", "mad_psi", "mean"),
       psi_sweep("render-sweep", RSL, "fcn-learned60-180-flat", "metrics", "mad_psi", "mean")], [0.005] * 6),
-    (r"\(`learned60-ft-180`, not yet the suites' model\) reads the same scenes to MAD ([\d.]+)\.",
+    (r"\(`learned60-ft-180`, the suites' and the CLI's model since 2026-12-18\) reads the same scenes to MAD ([\d.]+)\.",
      [cft("learned60-ft-180", "mad_psi_continuous")], [0.005]),
     (r"lowers the held-out\n  MAD by ([\d.]+) % \[−([\d.]+), −([\d.]+)\] to ([\d.]+) \(MAPE ([\d.]+) %\)",
      [lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "mean")(), lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "ci95", 0)(),
@@ -476,7 +477,35 @@ CHECKS = [
           cft(label, "mad_psi_textureless")],
        [0.0005, 0.005, 0.005] + ([] if label == "learned60-180" else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
       for row, label in (("10 epochs, classifier layers × 0.01 (`learned60-mask-180`)", "learned60-180"), ("30 epochs, × 0.1", "ft01-30"),
-                         ("30 epochs, × 0.3", "ft03-30"), ("30 epochs, × 1", "ft1-30"), ("60 epochs, × 0.1 (`learned60-ft-180`)", "learned60-ft-180"))],
+                         ("30 epochs, × 0.3", "ft03-30"), ("30 epochs, × 1", "ft1-30"), ("60 epochs, × 0.1 (`learned60-ft-180`)", "learned60-ft-180"),
+                         ("120 epochs, × 0.1 (2026-12-18)", "ft01-120"))],
+    # Both masks with the longer continuous stage (reports/fcn/compare-ft), the sweeps with fixed-ft-180.
+    *[(r"\| `" + label_md + r"` \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"— " if label == "fixed-ft-180" else r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] ")
+       + r"\| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
+       [cftx(label, "mad_psi_continuous"), cftx(label, "mad_psi_ci95", 0), cftx(label, "mad_psi_ci95", 1)]
+       + ([] if label == "fixed-ft-180" else [cftx(label, "change_vs_fixed-ft-180_percent", "mean"), cftx(label, "change_vs_fixed-ft-180_percent", "ci95", 0),
+                                              cftx(label, "change_vs_fixed-ft-180_percent", "ci95", 1)])
+       + [lambda label=label: 100 * cftx(label, "top1")(), lambda label=label: 100 * cftx(label, "within1")(), cftx(label, "mape_percent_continuous"),
+          cftx(label, "mad_psi_textureless")],
+       [0.0005, 0.005, 0.005] + ([] if label == "fixed-ft-180" else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
+      for label_md, label in (("fixed-ft-180", "fixed-ft-180"), ("learned60-ft-180", "learned60-ft-180"), ("fixed-mask-180", "fixed-180"),
+                              ("learned60-mask-180", "learned60-180"))],
+    (r"learned mask still reads Ψ only ([\d.]+) % better",
+     [lambda: -cftx("learned60-ft-180", "change_vs_fixed-ft-180_percent", "mean")()], [0.05]),
+    (r"discrete top-1 / ±1\n([\d.]+) % / ([\d.]+) % \(`learned60-ft-180`\) and ([\d.]+) % / ([\d.]+) % \(`fixed-ft-180`\) against ([\d.]+) % / ([\d.]+) % and\n([\d.]+) % / ([\d.]+) % before; continuous MAD ([\d.]+) and ([\d.]+), as before",
+     [render_sweep_pct(RSL, "fcn-learned60-ft-180-discrete", "top1"), render_sweep_pct(RSL, "fcn-learned60-ft-180-discrete", "within1"),
+      render_sweep_pct(RS, "fcn-fixed-ft-180-discrete", "top1"), render_sweep_pct(RS, "fcn-fixed-ft-180-discrete", "within1"),
+      render_sweep_pct(RSL, "fcn-learned60-180-discrete", "top1"), render_sweep_pct(RSL, "fcn-learned60-180-discrete", "within1"),
+      render_sweep_pct(RS, "fcn-fixed-mask-180-discrete", "top1"), render_sweep_pct(RS, "fcn-fixed-mask-180-discrete", "within1"),
+      psi_sweep("render-sweep", RSL, "fcn-learned60-ft-180", "metrics", "mad_psi", "mean"), psi_sweep("render-sweep", RS, "fcn-fixed-ft-180", "metrics", "mad_psi", "mean")],
+     [0.05] * 8 + [0.005] * 2),
+    (r"On the Kodak sweep `fixed-ft-180`\nreads ([\d.]+) \[([\d.]+), ([\d.]+)\] \(([\d.]+) \[([\d.]+), ([\d.]+)\] flat\) against `fixed-mask-180`'s ([\d.]+) and sparse depth's\n([\d.]+) \[([\d.]+), ([\d.]+)\]: level again, not better; it gains at large Ψ \(Ψ = 8: ([\d.]+) against ([\d.]+); Ψ = 10: ([\d.]+)\nagainst ([\d.]+)\)",
+     [sweep_fcn("fcn-fixed-ft-180", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-ft-180", "metrics", "mad_psi", "ci95", 0), sweep_fcn("fcn-fixed-ft-180", "metrics", "mad_psi", "ci95", 1),
+      sweep_fcn("fcn-fixed-ft-180-flat", "metrics", "mad_psi", "mean"), sweep_fcn("fcn-fixed-ft-180-flat", "metrics", "mad_psi", "ci95", 0), sweep_fcn("fcn-fixed-ft-180-flat", "metrics", "mad_psi", "ci95", 1),
+      sweep_fcn("fcn-fixed-mask-180", "metrics", "mad_psi", "mean"),
+      sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 0), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 1),
+      sweep_fcn_psi("fcn-fixed-ft-180", 8), sweep_fcn_psi("fcn-fixed-mask-180", 8), sweep_fcn_psi("fcn-fixed-ft-180", 10), sweep_fcn_psi("fcn-fixed-mask-180", 10)],
+     [0.005] * 14),
     # The flat Psi prior: held-out frames (reports/fcn/flat-prior), the render and Kodak sweeps.
     *[(r"\| `" + model + r"`, " + prior + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]" + (r", ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if change else "")
        + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]; ([\d.]+) % / ([\d.]+) % \| " + (r"([\d.]+) \[([\d.]+), ([\d.]+)\] \|" if kodak else r"\|"),

@@ -21,7 +21,7 @@ echo "== default leaderboard suite (datasets are built on first use under out/da
 "$PB" bench --suite configs/suites/default.json --out out/leaderboard > "$OUT/bench.json"
 # The FCN's applications on the first quick scene imaged with the learned mask: depth, refocus, point cloud.
 ITEM=$(ls -d out/datasets/render-quick-fcn/items/*/ | head -1)
-echo "== FCN depth (models/fcn/learned60-mask-180) on $ITEM -> $OUT/fcn_psi*.exr, refocused at 1 m (f/1.4), point cloud"
+echo "== FCN depth (models/fcn/learned60-ft-180, the default) on $ITEM -> $OUT/fcn_psi*.exr, refocused at 1 m (f/1.4), point cloud"
 "$PB" depth --method fcn --raw "$ITEM/raw.png" --out "$OUT/fcn_psi.exr" > "$OUT/fcn_depth.json"
 "$PB" refocus --rgb "$ITEM/aif.exr" --depth "$OUT/fcn_psi_depth.exr" --focus-m 1.0 --f-number 1.4 --out "$OUT/fcn_refocus.png" > /dev/null
 "$PB" pointcloud --rgb "$ITEM/aif.exr" --depth "$OUT/fcn_psi_depth.exr" --out "$OUT/fcn_cloud.ply" > /dev/null

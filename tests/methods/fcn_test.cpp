@@ -274,6 +274,8 @@ constexpr double PINNED_FIXED_MAD_D = 4.0074, PINNED_FIXED_MAD_C = 3.6522, PINNE
 constexpr double PINNED_LEARNED_MAD_D = 3.9422, PINNED_LEARNED_MAD_C = 3.5602, PINNED_LEARNED_TOP1 = 0.3639;
 constexpr double PINNED_FIXED180_MAD_D = 6.0575, PINNED_FIXED180_MAD_C = 5.7389, PINNED_FIXED180_TOP1 = 0.3086;
 constexpr double PINNED_LEARNED180_MAD_D = 4.2575, PINNED_LEARNED180_MAD_C = 3.9306, PINNED_LEARNED180_TOP1 = 0.4198;
+constexpr double PINNED_FIXEDFT180_MAD_D = 6.3346, PINNED_FIXEDFT180_MAD_C = 5.8004, PINNED_FIXEDFT180_TOP1 = 0.3141;
+constexpr double PINNED_LEARNEDFT180_MAD_D = 4.3202, PINNED_LEARNEDFT180_MAD_C = 3.7284, PINNED_LEARNEDFT180_TOP1 = 0.4201;
 fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::string& photo_name = "astronaut.png") {
   static std::map<std::string, fs::path> made;
   fs::path& dir = made[camera + "|" + photo_name];
@@ -331,6 +333,50 @@ TEST(FcnTrain, WholeFrameStageResumesOnlyOnItsOwnFrames) {
   fo.crop_px = 32;
   const FcnReport cropped = run(a);
   EXPECT_NE(cropped.train_loss, first.train_loss);
+  fs::remove_all(w);
+}
+
+// The continuous stage with the class loss (continuous.class_loss_weight): the training loss is the
+// L1 loss plus the weight times a cross entropy that does not depend on the weight (the seed's crops),
+// so at a learning rate too small to move the weights the loss is affine in the weight; weight 0 is
+// the stage without it; a checkpoint written at one weight is not resumed at another.
+TEST(FcnTrain, ContinuousClassLossIsAddedWithItsWeight) {
+  const ImageSet train = load_image_set(small_images_set(), "train");
+  FcnOptions fo;
+  fo.epochs = 2;
+  fo.batch = 4;
+  fo.crop_px = 64;
+  fo.crops_per_item = 4;
+  fo.learning_rate = 3e-3;
+  fo.decay = 1;
+  auto run = [&](double weight, double lr, const fs::path& checkpoint = {}) {
+    torch::manual_seed(2);
+    DepthNet net(three_classes());
+    train_fcn_discrete(net, train, fo, 3, {}, false);
+    fit_regression_head(net, train, 4);
+    ContinuousOptions co;
+    co.epochs = 2;
+    co.learning_rate = lr;
+    co.pretrained_factor = 1;
+    co.class_loss_weight = weight;
+    return train_fcn_continuous(net, train, co, fo, 5, checkpoint, false).train_loss;
+  };
+  const std::vector<double> l0 = run(0, 1e-12), lh = run(0.5, 1e-12), l1 = run(1, 1e-12);
+  ASSERT_EQ(l0.size(), 2u);
+  ASSERT_EQ(lh.size(), 2u);
+  ASSERT_EQ(l1.size(), 2u);
+  for (std::size_t i = 0; i < l0.size(); ++i) {
+    const double ce_half = (lh[i] - l0[i]) / 0.5, ce_one = l1[i] - l0[i];
+    EXPECT_GT(ce_one, 0.05) << i;                // a cross entropy of a 3-class map, not 0
+    EXPECT_LT(ce_one, std::log(3.0) * 3) << i;   // nor more than a few times the uniform guess
+    EXPECT_NEAR(ce_half, ce_one, 1e-4 * ce_one) << i;
+  }
+  const fs::path w = temp_dir("continuous-class-loss");
+  const std::vector<double> plain = run(0, 1e-3, w / "c.pt");
+  const std::vector<double> with_class = run(0.5, 1e-3, w / "c.pt");
+  EXPECT_NE(with_class, plain);
+  EXPECT_EQ(with_class, run(0.5, 1e-3));  // trained afresh, not resumed from the weight-0 checkpoint
+  EXPECT_EQ(run(0.5, 1e-3, w / "c.pt"), with_class);  // and its own checkpoint resumes
   fs::remove_all(w);
 }
 
@@ -489,7 +535,9 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
   for (const Pin& pin : {Pin{"fixed-mask", PINNED_FIXED_MAD_D, PINNED_FIXED_MAD_C, PINNED_FIXED_TOP1},
                          Pin{"default", PINNED_LEARNED_MAD_D, PINNED_LEARNED_MAD_C, PINNED_LEARNED_TOP1},
                          Pin{"fixed-mask-180", PINNED_FIXED180_MAD_D, PINNED_FIXED180_MAD_C, PINNED_FIXED180_TOP1},
-                         Pin{"learned60-mask-180", PINNED_LEARNED180_MAD_D, PINNED_LEARNED180_MAD_C, PINNED_LEARNED180_TOP1}}) {
+                         Pin{"learned60-mask-180", PINNED_LEARNED180_MAD_D, PINNED_LEARNED180_MAD_C, PINNED_LEARNED180_TOP1},
+                         Pin{"fixed-ft-180", PINNED_FIXEDFT180_MAD_D, PINNED_FIXEDFT180_MAD_C, PINNED_FIXEDFT180_TOP1},
+                         Pin{"learned60-ft-180", PINNED_LEARNEDFT180_MAD_D, PINNED_LEARNEDFT180_MAD_C, PINNED_LEARNEDFT180_TOP1}}) {
     DepthModel m = load_model(models / pin.name);
     const fs::path set = small_images_set((models / pin.name / "camera.json").string(), "rocket.jpg");
     const FcnEvaluation e = evaluate_fcn(m, set, "all");
@@ -720,6 +768,11 @@ TEST(FcnSpec, BadFieldsAreNamed) {
   json e = ok;
   e["fcn"] = {{"targets", "soft"}};
   EXPECT_NE(msg(e).find("fcn.targets"), std::string::npos);
+  json f = ok;
+  f["continuous"] = {{"class_loss_weight", -1}};
+  EXPECT_NE(msg(f).find("continuous.class_loss_weight"), std::string::npos);
+  f["continuous"] = {{"class_loss_weight", 0.5}};
+  EXPECT_DOUBLE_EQ(parse_fcn_train_spec(f).continuous.class_loss_weight, 0.5);
 }
 
 

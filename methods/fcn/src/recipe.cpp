@@ -156,14 +156,15 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
   model.net = net;
   model.camera = learned_camera;
   if (spec.stages_fcn) {
-    // Stage 2: the images set from the renders, imaged with the learned mask.
+    // Stage 2: the images set from the renders, imaged through the model's camera (its mask learned or fixed).
     const ImagesSetLocation loc = images_set_location(spec.images_spec, learned_camera, images_root.empty() ? work : images_root);
     fs::create_directories(loc.camera_file.parent_path());
     write_text_atomic(loc.camera_file, learned_camera.to_json().dump(1) + "\n");
     const simulate::DatasetSpec images_spec = simulate::parse_dataset_spec(loc.spec);
     const fs::path& images_dir = loc.dir;
     if (!fs::exists(images_dir / "manifest.json")) {
-      spdlog::info("building the images set {} with the learned mask", images_dir.string());
+      spdlog::info("building the images set {} through the model's camera ({} mask)", images_dir.string(),
+                   spec.learn_mask ? "learned" : "fixed");
       simulate::build_dataset(images_spec, images_dir);
     }
     const ImageSet train_set = load_image_set(images_dir, "train");

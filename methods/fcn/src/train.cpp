@@ -177,6 +177,7 @@ FcnTrainSpec parse_fcn_train_spec(const json& j) {
     s.continuous.loss = c->string("loss", {"l1", "l2"}, std::string("l1"));
     s.continuous.learning_rate = c->number("learning_rate", 0, 10, 1e-3, true);
     s.continuous.pretrained_factor = c->number("pretrained_factor", 0, 1, 0.01);
+    s.continuous.class_loss_weight = c->number("class_loss_weight", 0, 100, 0);
     s.continuous.max_steps = std::size_t(c->integer("max_steps", 0, 1 << 30, 0));
     c->finish();
   }
@@ -202,7 +203,8 @@ FcnTrainSpec parse_fcn_train_spec(const json& j) {
                          {"targets", s.fcn.targets}}},
                 {"continuous", {{"epochs", s.continuous.epochs}, {"loss", s.continuous.loss},
                                 {"learning_rate", s.continuous.learning_rate},
-                                {"pretrained_factor", s.continuous.pretrained_factor}, {"max_steps", s.continuous.max_steps}}}};
+                                {"pretrained_factor", s.continuous.pretrained_factor},
+                                {"class_loss_weight", s.continuous.class_loss_weight}, {"max_steps", s.continuous.max_steps}}}};
   return s;
 }
 
@@ -535,6 +537,19 @@ torch::Tensor two_hot_loss(const torch::Tensor& logp, const torch::Tensor& psi, 
   return (w * per_pixel).sum() / w.sum().clamp_min(1e-12);
 }
 
+// Class weights 1 / sqrt(frequency) of the training frames' pixels (normalised to mean 1): rendered
+// scenes put a quarter of their pixels at the far end of the range, which would otherwise dominate.
+torch::Tensor balanced_class_weights(const ImageSet& train, const std::vector<double>& cp) {
+  torch::Tensor count = torch::zeros({std::int64_t(cp.size())}, torch::kFloat64);
+  for (std::size_t i = 0; i < train.raw.size(); ++i) {
+    const torch::Tensor t = class_targets(train.psi[i], train.valid[i], cp).flatten();
+    const torch::Tensor ok = t.masked_select(t >= 0);
+    count += torch::bincount(ok, {}, std::int64_t(cp.size())).to(torch::kFloat64);
+  }
+  const torch::Tensor w = 1.0 / (count + 1).sqrt();
+  return (w / w.mean()).to(torch::kFloat32);
+}
+
 FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOptions& opt, std::uint64_t seed, const fs::path& checkpoint,
                              bool progress) {
   torch::optim::Adam optim(net->pretrained_parameters(), torch::optim::AdamOptions(opt.learning_rate));
@@ -542,19 +557,7 @@ FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOpti
                                   {"balance", opt.balance_classes}, {"decay", opt.decay}, {"head", "softmax-then-bilinear"},
                                   {"targets", opt.targets}});
   const auto& cp = net->spec().class_psi;
-  // Class weights 1 / sqrt(frequency) (normalised to mean 1): rendered scenes put a quarter of their
-  // pixels at the far end of the range, which would otherwise dominate the loss.
-  torch::Tensor class_weight = torch::ones({std::int64_t(cp.size())});
-  if (opt.balance_classes) {
-    torch::Tensor count = torch::zeros({std::int64_t(cp.size())}, torch::kFloat64);
-    for (std::size_t i = 0; i < train.raw.size(); ++i) {
-      const torch::Tensor t = class_targets(train.psi[i], train.valid[i], cp).flatten();
-      const torch::Tensor ok = t.masked_select(t >= 0);
-      count += torch::bincount(ok, {}, std::int64_t(cp.size())).to(torch::kFloat64);
-    }
-    class_weight = (1.0 / (count + 1).sqrt());
-    class_weight = (class_weight / class_weight.mean()).to(torch::kFloat32);
-  }
+  const torch::Tensor class_weight = opt.balance_classes ? balanced_class_weights(train, cp) : torch::ones({std::int64_t(cp.size())});
   net->train();
   return crop_epochs(net, optim, train, opt, opt.epochs, opt.max_steps, seed, 400, key, checkpoint, progress, "FCN (discrete)",
                      [&](int epoch) { return std::pow(opt.decay, epoch); },
@@ -618,9 +621,13 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
   groups.emplace_back(net->regress->parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate));
   groups.emplace_back(net->pretrained_parameters(), std::make_unique<torch::optim::AdamOptions>(opt.learning_rate * opt.pretrained_factor));
   torch::optim::Adam optim(groups, torch::optim::AdamOptions(opt.learning_rate));
-  const std::string key = key_of({{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss},
-                                  {"pretrained_factor", opt.pretrained_factor},
-                                  {"head", "softmax-then-bilinear"}});
+  json key_fields = {{"stage", "continuous"}, {"seed", seed}, {"epochs", opt.epochs}, {"lr", opt.learning_rate}, {"loss", opt.loss},
+                     {"pretrained_factor", opt.pretrained_factor}, {"head", "softmax-then-bilinear"}};
+  // Only when used, so that the checkpoints written before the option existed keep their keys.
+  if (opt.class_loss_weight > 0) key_fields["class_loss_weight"] = opt.class_loss_weight;
+  const std::string key = key_of(key_fields);
+  const auto& cp = net->spec().class_psi;
+  const torch::Tensor class_weight = opt.class_loss_weight > 0 ? balanced_class_weights(train, cp) : torch::Tensor();
   // Batch norm keeps the statistics of the pre-trained stages (eval mode; gradients still flow):
   // the least-squares head was fitted on them, and small crop batches would only add noise.
   net->eval();
@@ -629,8 +636,18 @@ FcnReport train_fcn_continuous(DepthNet& net, const ImageSet& train, const Conti
                      [&](const torch::Tensor& raw, const torch::Tensor& psi, const torch::Tensor& valid) {
                        const double count = valid.sum().item<double>();
                        if (count < 1) return torch::Tensor();
-                       const torch::Tensor d = (net->dense_psi(raw) - psi) * valid;
-                       return (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
+                       if (opt.class_loss_weight <= 0) {
+                         const torch::Tensor d = (net->dense_psi(raw) - psi) * valid;
+                         return (opt.loss == "l1" ? d.abs() : d.square()).sum() / count;
+                       }
+                       // dense_psi and dense_probs share the stride-16 probabilities.
+                       const torch::Tensor low = net->low_probs(raw);
+                       const torch::Tensor d = (upsample16(net->regress(low), raw.size(2), raw.size(3)) - psi) * valid;
+                       const torch::Tensor logp = torch::log(upsample16(low, raw.size(2), raw.size(3)).clamp_min(1e-8));
+                       const torch::Tensor ce = torch::nn::functional::nll_loss(
+                           logp, class_targets(psi, valid, cp).squeeze(1),
+                           torch::nn::functional::NLLLossFuncOptions().ignore_index(-100).weight(class_weight));
+                       return (opt.loss == "l1" ? d.abs() : d.square()).sum() / count + opt.class_loss_weight * ce;
                      });
 }
 

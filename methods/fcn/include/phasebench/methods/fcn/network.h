@@ -84,8 +84,9 @@ DepthModel load_model(const std::filesystem::path& dir);  // checks the SHA-256;
 // model folder's model.json (atomically; model.pt and its SHA-256 are left as they are).
 void record_class_prior(const std::filesystem::path& dir, const std::vector<double>& prior, const nlohmann::json& source);
 // The model the CLI and the suites use when none is named: the 180-scene set's learned-mask model
-// (models/README.md; `default` is the older 60-scene model of the same mask).
-inline constexpr const char* kDefaultModel = "learned60-mask-180";
+// with the longer continuous stage (models/README.md; learned60-mask-180 is the same network before
+// it, `default` the older 60-scene model of the same mask).
+inline constexpr const char* kDefaultModel = "learned60-ft-180";
 std::filesystem::path default_model_dir();  // the source tree's models/fcn/<kDefaultModel>
 
 enum class Output { Discrete, Continuous };

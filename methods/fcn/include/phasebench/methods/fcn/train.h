@@ -43,6 +43,9 @@ struct ContinuousOptions {
   int epochs = 6;
   std::string loss = "l1";  // l1 or l2
   double learning_rate = 1e-3, pretrained_factor = 0.01;
+  // > 0: the discrete stage's class loss (cross entropy, 1/sqrt-frequency class weights) is added with
+  // this weight, so that the class map does not drift while the continuous output is fine-tuned.
+  double class_loss_weight = 0;
   std::size_t max_steps = 0;
 };
 
