@@ -102,6 +102,7 @@ shs = comparison("reports/fcn/shift-and-stitch/comparison.json")  # fcn evaluate
 cft = comparison("reports/fcn/continuous-finetune/comparison.json")  # the continuous stage's variants
 fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prior flat against the training prior
 cftx = comparison("reports/fcn/compare-ft/comparison.json")  # both masks with the longer continuous stage
+ccl = comparison("reports/fcn/class-loss/comparison.json")  # the class loss in the continuous stage against learned60-ft-180
 
 
 C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60", "joint-180")  # the README table's column order
@@ -506,6 +507,21 @@ CHECKS = [
       sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 0), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 1),
       sweep_fcn_psi("fcn-fixed-ft-180", 8), sweep_fcn_psi("fcn-fixed-mask-180", 8), sweep_fcn_psi("fcn-fixed-ft-180", 10), sweep_fcn_psi("fcn-fixed-mask-180", 10)],
      [0.005] * 14),
+    # The class loss in the continuous stage (experiment; reports/fcn/continuous-finetune).
+    (r"\| 60 epochs, × 0.1, class loss 0.5 \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
+     [cft("ft01-60-cls05", "mad_psi_continuous"), cft("ft01-60-cls05", "mad_psi_ci95", 0), cft("ft01-60-cls05", "mad_psi_ci95", 1),
+      cft("ft01-60-cls05", "change_vs_learned60-180_percent", "mean"), cft("ft01-60-cls05", "change_vs_learned60-180_percent", "ci95", 0),
+      cft("ft01-60-cls05", "change_vs_learned60-180_percent", "ci95", 1), lambda: 100 * cft("ft01-60-cls05", "top1")(),
+      lambda: 100 * cft("ft01-60-cls05", "within1")(), cft("ft01-60-cls05", "mape_percent_continuous"), cft("ft01-60-cls05", "mad_psi_textureless")],
+     [0.0005, 0.005, 0.005, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.005]),
+    (r"its discrete map has top-1 ([\d.]+) % and ±1\n([\d.]+) % \(MAD ([\d.]+)\), the closest to the thesis's 68 % / 93 % of any of our models, and its continuous\noutput ([\d.]+)",
+     [lambda: 100 * psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05-discrete", "metrics", "top1", "mean")(),
+      lambda: 100 * psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05-discrete", "metrics", "within1", "mean")(),
+      psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05-discrete", "metrics", "mad_psi", "mean"),
+      psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05", "metrics", "mad_psi", "mean")], [0.05, 0.05, 0.005, 0.005]),
+    (r"\(([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] MAD against `learned60-ft-180`: `scripts/fcn-compare-masks.py --out reports/fcn/class-loss",
+     [ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "mean"), ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "ci95", 0),
+      ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "ci95", 1)], [0.05] * 3),
     # The flat Psi prior: held-out frames (reports/fcn/flat-prior), the render and Kodak sweeps.
     *[(r"\| `" + model + r"`, " + prior + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]" + (r", ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if change else "")
        + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]; ([\d.]+) % / ([\d.]+) % \| " + (r"([\d.]+) \[([\d.]+), ([\d.]+)\] \|" if kodak else r"\|"),
