@@ -137,6 +137,21 @@ def sweep_fcn_psi(method, psi):
     return lambda: next(b["mad_psi"] for b in sweep_fcn(method, "by_psi")() if b["psi"] == psi)
 
 
+def held_out_row(cmp, row_md, label, reference):
+    """One README table row of held-out scores from a scripts/fcn-compare-masks.py report, in the column
+    order MAD [95 %] | change vs the reference [95 %] (— on the reference's own row) | discrete top-1 / +-1
+    | MAPE | MAD textureless; row_md is the row's first cell as the README prints it."""
+    ref = label == reference
+    change = f"change_vs_{reference}_percent"
+    return (r"\| " + re.escape(row_md) + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| "
+            + (r"— " if ref else r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] ") + r"\| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
+            [cmp(label, "mad_psi_continuous"), cmp(label, "mad_psi_ci95", 0), cmp(label, "mad_psi_ci95", 1)]
+            + ([] if ref else [cmp(label, change, "mean"), cmp(label, change, "ci95", 0), cmp(label, change, "ci95", 1)])
+            + [lambda: 100 * cmp(label, "top1")(), lambda: 100 * cmp(label, "within1")(), cmp(label, "mape_percent_continuous"),
+               cmp(label, "mad_psi_textureless")],
+            [0.0005, 0.005, 0.005] + ([] if ref else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
+
+
 RS, RSL = "render180-heldout-psi-sweep", "render180-heldout-psi-sweep-learned60"  # the render sweep's two cameras
 
 
@@ -469,28 +484,14 @@ CHECKS = [
      [lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "mean")(), lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "ci95", 0)(),
       lambda: -cft("learned60-ft-180", "change_vs_learned60-180_percent", "ci95", 1)(), cft("learned60-ft-180", "mad_psi_continuous"),
       cft("learned60-ft-180", "mape_percent_continuous")], [0.05, 0.05, 0.05, 0.005, 0.05]),
-    *[(r"\| " + re.escape(row) + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"— " if label == "learned60-180" else r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] ")
-       + r"\| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
-       [cft(label, "mad_psi_continuous"), cft(label, "mad_psi_ci95", 0), cft(label, "mad_psi_ci95", 1)]
-       + ([] if label == "learned60-180" else [cft(label, "change_vs_learned60-180_percent", "mean"), cft(label, "change_vs_learned60-180_percent", "ci95", 0),
-                                               cft(label, "change_vs_learned60-180_percent", "ci95", 1)])
-       + [lambda label=label: 100 * cft(label, "top1")(), lambda label=label: 100 * cft(label, "within1")(), cft(label, "mape_percent_continuous"),
-          cft(label, "mad_psi_textureless")],
-       [0.0005, 0.005, 0.005] + ([] if label == "learned60-180" else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
+    *[held_out_row(cft, row, label, "learned60-180")
       for row, label in (("10 epochs, classifier layers × 0.01 (`learned60-mask-180`)", "learned60-180"), ("30 epochs, × 0.1", "ft01-30"),
                          ("30 epochs, × 0.3", "ft03-30"), ("30 epochs, × 1", "ft1-30"), ("60 epochs, × 0.1 (`learned60-ft-180`)", "learned60-ft-180"),
-                         ("120 epochs, × 0.1 (2026-12-18)", "ft01-120"))],
+                         ("120 epochs, × 0.1 (2026-12-18)", "ft01-120"), ("60 epochs, × 0.1, class loss 0.5", "ft01-60-cls05"))],
     # Both masks with the longer continuous stage (reports/fcn/compare-ft), the sweeps with fixed-ft-180.
-    *[(r"\| `" + label_md + r"` \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"— " if label == "fixed-ft-180" else r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] ")
-       + r"\| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
-       [cftx(label, "mad_psi_continuous"), cftx(label, "mad_psi_ci95", 0), cftx(label, "mad_psi_ci95", 1)]
-       + ([] if label == "fixed-ft-180" else [cftx(label, "change_vs_fixed-ft-180_percent", "mean"), cftx(label, "change_vs_fixed-ft-180_percent", "ci95", 0),
-                                              cftx(label, "change_vs_fixed-ft-180_percent", "ci95", 1)])
-       + [lambda label=label: 100 * cftx(label, "top1")(), lambda label=label: 100 * cftx(label, "within1")(), cftx(label, "mape_percent_continuous"),
-          cftx(label, "mad_psi_textureless")],
-       [0.0005, 0.005, 0.005] + ([] if label == "fixed-ft-180" else [0.05] * 3) + [0.05, 0.05, 0.05, 0.005])
-      for label_md, label in (("fixed-ft-180", "fixed-ft-180"), ("learned60-ft-180", "learned60-ft-180"), ("fixed-mask-180", "fixed-180"),
-                              ("learned60-mask-180", "learned60-180"))],
+    *[held_out_row(cftx, f"`{model}`", label, "fixed-ft-180")
+      for model, label in (("fixed-ft-180", "fixed-ft-180"), ("learned60-ft-180", "learned60-ft-180"), ("fixed-mask-180", "fixed-180"),
+                           ("learned60-mask-180", "learned60-180"))],
     (r"learned mask still reads Ψ only ([\d.]+) % better",
      [lambda: -cftx("learned60-ft-180", "change_vs_fixed-ft-180_percent", "mean")()], [0.05]),
     (r"discrete top-1 / ±1\n([\d.]+) % / ([\d.]+) % \(`learned60-ft-180`\) and ([\d.]+) % / ([\d.]+) % \(`fixed-ft-180`\) against ([\d.]+) % / ([\d.]+) % and\n([\d.]+) % / ([\d.]+) % before; continuous MAD ([\d.]+) and ([\d.]+), as before",
@@ -507,13 +508,7 @@ CHECKS = [
       sweep_fcn("sparse-depth", "metrics", "mad_psi", "mean"), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 0), sweep_fcn("sparse-depth", "metrics", "mad_psi", "ci95", 1),
       sweep_fcn_psi("fcn-fixed-ft-180", 8), sweep_fcn_psi("fcn-fixed-mask-180", 8), sweep_fcn_psi("fcn-fixed-ft-180", 10), sweep_fcn_psi("fcn-fixed-mask-180", 10)],
      [0.005] * 14),
-    # The class loss in the continuous stage (experiment; reports/fcn/continuous-finetune).
-    (r"\| 60 epochs, × 0.1, class loss 0.5 \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % \| ([\d.]+) \|",
-     [cft("ft01-60-cls05", "mad_psi_continuous"), cft("ft01-60-cls05", "mad_psi_ci95", 0), cft("ft01-60-cls05", "mad_psi_ci95", 1),
-      cft("ft01-60-cls05", "change_vs_learned60-180_percent", "mean"), cft("ft01-60-cls05", "change_vs_learned60-180_percent", "ci95", 0),
-      cft("ft01-60-cls05", "change_vs_learned60-180_percent", "ci95", 1), lambda: 100 * cft("ft01-60-cls05", "top1")(),
-      lambda: 100 * cft("ft01-60-cls05", "within1")(), cft("ft01-60-cls05", "mape_percent_continuous"), cft("ft01-60-cls05", "mad_psi_textureless")],
-     [0.0005, 0.005, 0.005, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.005]),
+    # The class loss in the continuous stage (experiment; its table row is checked with the variants above).
     (r"its discrete map has top-1 ([\d.]+) % and ±1\n([\d.]+) % \(MAD ([\d.]+)\), the closest to the thesis's 68 % / 93 % of any of our models, and its continuous\noutput ([\d.]+)",
      [lambda: 100 * psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05-discrete", "metrics", "top1", "mean")(),
       lambda: 100 * psi_sweep("continuous-finetune/cls05-render-sweep", RSL, "fcn-cls05-discrete", "metrics", "within1", "mean")(),

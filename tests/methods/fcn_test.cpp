@@ -305,6 +305,18 @@ fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::
 
 // The whole-frame stages share the checkpoint rule: a finished run on its own frames resumes (no
 // new steps, the same losses); the same schedule and frame count on other frames starts afresh.
+// Whole-frame stage options for the small images set: 64-px crops, batch 4, a constant rate of 3e-3.
+FcnOptions small_frame_options(int epochs, int crops_per_item) {
+  FcnOptions fo;
+  fo.epochs = epochs;
+  fo.batch = 4;
+  fo.crop_px = 64;
+  fo.crops_per_item = crops_per_item;
+  fo.learning_rate = 3e-3;
+  fo.decay = 1;
+  return fo;
+}
+
 TEST(FcnTrain, WholeFrameStageResumesOnlyOnItsOwnFrames) {
   const ImageSet a = load_image_set(small_images_set(), "train");
   const ImageSet b = load_image_set(small_images_set("thesis-kowa", "rocket.jpg"), "train");
@@ -342,13 +354,7 @@ TEST(FcnTrain, WholeFrameStageResumesOnlyOnItsOwnFrames) {
 // the stage without it; a checkpoint written at one weight is not resumed at another.
 TEST(FcnTrain, ContinuousClassLossIsAddedWithItsWeight) {
   const ImageSet train = load_image_set(small_images_set(), "train");
-  FcnOptions fo;
-  fo.epochs = 2;
-  fo.batch = 4;
-  fo.crop_px = 64;
-  fo.crops_per_item = 4;
-  fo.learning_rate = 3e-3;
-  fo.decay = 1;
+  const FcnOptions fo = small_frame_options(2, 4);
   auto run = [&](double weight, double lr, const fs::path& checkpoint = {}) {
     torch::manual_seed(2);
     DepthNet net(three_classes());
@@ -422,13 +428,7 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   const ImageSet train = load_image_set(d, "train");
   torch::manual_seed(2);
   DepthNet net(three_classes());
-  FcnOptions fo;
-  fo.epochs = 6;
-  fo.batch = 4;
-  fo.crop_px = 64;
-  fo.crops_per_item = 8;
-  fo.learning_rate = 3e-3;
-  fo.decay = 1;
+  const FcnOptions fo = small_frame_options(6, 8);
   const FcnReport r = train_fcn_discrete(net, train, fo, 3, {}, false);
   ASSERT_EQ(r.train_loss.size(), 6u);
   EXPECT_LT(r.train_loss.back(), 0.8 * r.train_loss.front());

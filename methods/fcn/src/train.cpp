@@ -537,6 +537,7 @@ torch::Tensor two_hot_loss(const torch::Tensor& logp, const torch::Tensor& psi, 
   return (w * per_pixel).sum() / w.sum().clamp_min(1e-12);
 }
 
+namespace {
 // Class weights 1 / sqrt(frequency) of the training frames' pixels (normalised to mean 1): rendered
 // scenes put a quarter of their pixels at the far end of the range, which would otherwise dominate.
 torch::Tensor balanced_class_weights(const ImageSet& train, const std::vector<double>& cp) {
@@ -549,6 +550,7 @@ torch::Tensor balanced_class_weights(const ImageSet& train, const std::vector<do
   const torch::Tensor w = 1.0 / (count + 1).sqrt();
   return (w / w.mean()).to(torch::kFloat32);
 }
+}  // namespace
 
 FcnReport train_fcn_discrete(DepthNet& net, const ImageSet& train, const FcnOptions& opt, std::uint64_t seed, const fs::path& checkpoint,
                              bool progress) {
