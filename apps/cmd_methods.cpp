@@ -70,7 +70,7 @@ void add_method_options(CLI::App* c, MethodOptions& o, Task task) {
   if (task == Task::Restore) {
     c->add_flag("--fixed-point", o.fixed_point, "LISTA in the FPGA's 16-bit / 48-bit arithmetic (Sec. 4.5.2)");
   } else {
-    c->add_option("--output", o.output, "FCN output: continuous or discrete");
+    c->add_option("--output", o.output, "FCN output: continuous (default model learned60-ft-180) or discrete (default model learned60-cls-180)");
     c->add_option("--prior", o.prior, "FCN Psi prior: training (learned from its training frames) or flat (divided out)");
     c->add_option("--smooth-px", o.smooth_px, "Sparse depth: Gaussian sigma of the vote maps");
     c->add_option("--min-texture", o.min_texture, "Sparse depth: patches with less AC energy than this x the error target do not vote");

@@ -103,6 +103,17 @@ cft = comparison("reports/fcn/continuous-finetune/comparison.json")  # the conti
 fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prior flat against the training prior
 cftx = comparison("reports/fcn/compare-ft/comparison.json")  # both masks with the longer continuous stage
 ccl = comparison("reports/fcn/class-loss/comparison.json")  # the class loss in the continuous stage against learned60-ft-180
+ccm = comparison("reports/fcn/class-loss-masks/comparison.json")  # the class-map models (class loss 0.25) of both masks
+
+
+def ccm_pair(a, b, *path):
+    """A --pair A:B figure of reports/fcn/class-loss-masks: B's MAD change against A."""
+    def f():
+        v = next(p for p in load("reports/fcn/class-loss-masks/comparison.json")["pairs"] if p["a"] == a and p["b"] == b)["change_percent"]
+        for k in path:
+            v = v[k]
+        return v
+    return f
 
 
 C180 = ("fixed-180", "learned60-180", "fixed-60", "learned-60", "joint-180")  # the README table's column order
@@ -517,6 +528,22 @@ CHECKS = [
     (r"\(([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] MAD against `learned60-ft-180`: `scripts/fcn-compare-masks.py --out reports/fcn/class-loss",
      [ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "mean"), ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "ci95", 0),
       ccl("ft01-60-cls05", "change_vs_learned60-ft-180_percent", "ci95", 1)], [0.05] * 3),
+    # The class-map models (reports/fcn/class-loss-masks, the render sweep): one table row per model.
+    *[(r"\| `" + model + r"` \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if ref else "—")
+       + r" \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) \|",
+       [ccm(model, "mad_psi_continuous"), ccm(model, "mad_psi_ci95", 0), ccm(model, "mad_psi_ci95", 1)]
+       + ([ccm(model, "change_vs_fixed-ft-180_percent", "mean"), ccm(model, "change_vs_fixed-ft-180_percent", "ci95", 0),
+           ccm(model, "change_vs_fixed-ft-180_percent", "ci95", 1)] if ref == "fixed-ft-180"  # the report's reference column
+          else [ccm_pair(ref, model, "mean"), ccm_pair(ref, model, "ci95", 0), ccm_pair(ref, model, "ci95", 1)] if ref else [])
+       + [lambda model=model: 100 * ccm(model, "top1")(), lambda model=model: 100 * ccm(model, "within1")(),
+          render_sweep_pct(d, "fcn-" + model + "-discrete", "top1"), render_sweep_pct(d, "fcn-" + model + "-discrete", "within1"),
+          psi_sweep("render-sweep", d, "fcn-" + model, "metrics", "mad_psi", "mean")],
+       [0.0005, 0.005, 0.005] + ([0.05] * 3 if ref else []) + [0.05] * 4 + [0.005])
+      for model, ref, d in (("fixed-ft-180", None, RS), ("fixed-cls-180", "fixed-ft-180", RS),
+                            ("learned60-ft-180", None, RSL), ("learned60-cls-180", "learned60-ft-180", RSL))],
+    (r"`learned60-cls-180` against `fixed-cls-180` ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\] \(at weight 0\.5 the same\n([+−-][\d.]+) %\)",
+     [ccm_pair("fixed-cls-180", "learned60-cls-180", "mean"), ccm_pair("fixed-cls-180", "learned60-cls-180", "ci95", 0),
+      ccm_pair("fixed-cls-180", "learned60-cls-180", "ci95", 1), ccm_pair("fixed-cls05", "learned60-cls05", "mean")], [0.05] * 4),
     # The flat Psi prior: held-out frames (reports/fcn/flat-prior), the render and Kodak sweeps.
     *[(r"\| `" + model + r"`, " + prior + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]" + (r", ([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if change else "")
        + r" \| ([\d.]+) \[([\d.]+), ([\d.]+)\]; ([\d.]+) % / ([\d.]+) % \| " + (r"([\d.]+) \[([\d.]+), ([\d.]+)\] \|" if kodak else r"\|"),

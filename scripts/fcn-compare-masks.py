@@ -15,8 +15,8 @@ Writes models/fcn/NAME/validation/ (fcn evaluate) and reports/fcn/mask_compariso
 Any other comparison on one set of held-out scenes: --model LABEL=MODEL_DIR[@IMAGES_DIR][#SHIFTS][+flat]
 (repeated; IMAGES_DIR defaults to the set the model was trained with, so an older model can be scored
 on a newer set's held-out scenes imaged through its own camera; SHIFTS 2 scores it with `fcn evaluate
---shifts 2`, shift-and-stitch; +flat with `--prior flat`, the training frames' Psi prior divided out), --reference LABEL (default the first) and
---out DIR, which then holds DIR/LABEL/ (fcn evaluate) and DIR/comparison.{json,md}, e.g. the
+--shifts 2`, shift-and-stitch; +flat with `--prior flat`, the training frames' Psi prior divided out), --reference LABEL (default the first), --pair A:B (repeated: B's change against A,
+from the same resamples) and --out DIR, which then holds DIR/LABEL/ (fcn evaluate) and DIR/comparison.{json,md}, e.g. the
 180-scene retrain (README "FCN depth"):
 
   scripts/fcn-compare-masks.py --out reports/fcn/compare-180 \
@@ -50,6 +50,8 @@ def main():
     ap.add_argument("--model", action="append", default=[], metavar="LABEL=MODEL_DIR[@IMAGES_DIR]")
     ap.add_argument("--reference", help="the label the others are compared with (default: fixed, or the first --model)")
     ap.add_argument("--out", help="folder for the evaluations and comparison.{json,md} (required with --model)")
+    ap.add_argument("--pair", action="append", default=[], metavar="A:B",
+                    help="also the paired change of B's MAD against A's (repeated; the same resamples as the reference's column)")
     a = ap.parse_args()
     entries = []  # (label, model dir relative to ROOT, images dir or None, validation dir)
     if a.model:
@@ -102,6 +104,13 @@ def main():
     rng = random.Random(1)
     mad = {k: [] for k in names}
     rel = {k: [] for k in names if k != reference}
+    pairs = []
+    for pr in a.pair:
+        pa, _, pb = pr.partition(":")
+        if pa not in scenes or pb not in scenes or pa == pb:
+            sys.exit(f"compare masks: --pair {pr!r}: expected A:B, two different labels of --model")
+        pairs.append((pa, pb))
+    prel = {pr: [] for pr in pairs}
     full = {k: sum(scenes[k][s][0] for s in ids) / sum(scenes[k][s][1] for s in ids) for k in names}
     for _ in range(a.resamples):
         pick = [rng.choice(ids) for _ in ids]
@@ -110,7 +119,10 @@ def main():
             mad[k].append(m[k])
         for k in rel:
             rel[k].append(100 * (m[k] - m[reference]) / m[reference])
-    command = "scripts/fcn-compare-masks.py" + "".join(f" --model {m}" for m in a.model) + (f" --out {a.out}" if a.out else "")
+        for pa, pb in pairs:
+            prel[(pa, pb)].append(100 * (m[pb] - m[pa]) / m[pa])
+    command = ("scripts/fcn-compare-masks.py" + "".join(f" --model {m}" for m in a.model) + (f" --reference {a.reference}" if a.reference else "")
+               + "".join(f" --pair {pr}" for pr in a.pair) + (f" --out {a.out}" if a.out else ""))
     res = {"command": command, "held_out_scenes": len(ids),
            "items": len(evs[reference]["items"]), "bootstrap": {"over": "held-out scenes", "resamples": a.resamples, "seed": 1},
            "models": {}}
@@ -140,6 +152,10 @@ def main():
             row[change_key] = {"mean": 100 * (full[label] - full[reference]) / full[reference],
                                               "ci95": [pct(rel[label], 0.025), pct(rel[label], 0.975)]}
         res["models"][label] = row
+    if pairs:
+        res["pairs"] = [{"a": pa, "b": pb, "change_percent": {"mean": 100 * (full[pb] - full[pa]) / full[pa],
+                                                             "ci95": [pct(prel[(pa, pb)], 0.025), pct(prel[(pa, pb)], 0.975)]}}
+                        for pa, pb in pairs]
     out_dir = os.path.join(ROOT, a.out) if a.out else os.path.join(ROOT, "reports", "fcn")
     stem = "comparison" if a.out else "mask_comparison"
     os.makedirs(out_dir, exist_ok=True)
@@ -163,6 +179,10 @@ def main():
     if a.model:
         lines += ["", "| model | folder | scored on (its own camera) |", "| --- | --- | --- |"]
         lines += [f"| {k} | `{model_of[k]}` | `{images_of[k]}` |" for k in names]
+    if pairs:
+        lines += ["", "| pair (B against A) | change of B's MAD Ψ [95 %] |", "| --- | --- |"]
+        lines += [f"| {p['b']} against {p['a']} | {p['change_percent']['mean']:+.1f} % [{p['change_percent']['ci95'][0]:+.1f}, "
+                  f"{p['change_percent']['ci95'][1]:+.1f}] |" for p in res["pairs"]]
     open(os.path.join(out_dir, stem + ".json"), "w").write(json.dumps(res, indent=1) + "\n")
     open(os.path.join(out_dir, stem + ".md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))

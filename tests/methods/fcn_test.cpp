@@ -15,6 +15,7 @@
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
 #include "phasebench/methods/fcn/evaluate.h"
+#include "phasebench/methods/fcn/methods.h"
 #include "phasebench/methods/fcn/train.h"
 #include "phasebench/metrics/texture.h"
 #include "phasebench/simulate/dataset.h"
@@ -276,6 +277,8 @@ constexpr double PINNED_FIXED180_MAD_D = 6.0575, PINNED_FIXED180_MAD_C = 5.7389,
 constexpr double PINNED_LEARNED180_MAD_D = 4.2575, PINNED_LEARNED180_MAD_C = 3.9306, PINNED_LEARNED180_TOP1 = 0.4198;
 constexpr double PINNED_FIXEDFT180_MAD_D = 6.3346, PINNED_FIXEDFT180_MAD_C = 5.8004, PINNED_FIXEDFT180_TOP1 = 0.3141;
 constexpr double PINNED_LEARNEDFT180_MAD_D = 4.3202, PINNED_LEARNEDFT180_MAD_C = 3.7284, PINNED_LEARNEDFT180_TOP1 = 0.4201;
+constexpr double PINNED_FIXEDCLS180_MAD_D = 6.0048, PINNED_FIXEDCLS180_MAD_C = 5.4095, PINNED_FIXEDCLS180_TOP1 = 0.3343;
+constexpr double PINNED_LEARNEDCLS180_MAD_D = 4.2623, PINNED_LEARNEDCLS180_MAD_C = 3.6485, PINNED_LEARNEDCLS180_TOP1 = 0.4549;
 fs::path small_images_set(const std::string& camera = "thesis-kowa", const std::string& photo_name = "astronaut.png") {
   static std::map<std::string, fs::path> made;
   fs::path& dir = made[camera + "|" + photo_name];
@@ -537,7 +540,9 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
                          Pin{"fixed-mask-180", PINNED_FIXED180_MAD_D, PINNED_FIXED180_MAD_C, PINNED_FIXED180_TOP1},
                          Pin{"learned60-mask-180", PINNED_LEARNED180_MAD_D, PINNED_LEARNED180_MAD_C, PINNED_LEARNED180_TOP1},
                          Pin{"fixed-ft-180", PINNED_FIXEDFT180_MAD_D, PINNED_FIXEDFT180_MAD_C, PINNED_FIXEDFT180_TOP1},
-                         Pin{"learned60-ft-180", PINNED_LEARNEDFT180_MAD_D, PINNED_LEARNEDFT180_MAD_C, PINNED_LEARNEDFT180_TOP1}}) {
+                         Pin{"learned60-ft-180", PINNED_LEARNEDFT180_MAD_D, PINNED_LEARNEDFT180_MAD_C, PINNED_LEARNEDFT180_TOP1},
+                         Pin{"fixed-cls-180", PINNED_FIXEDCLS180_MAD_D, PINNED_FIXEDCLS180_MAD_C, PINNED_FIXEDCLS180_TOP1},
+                         Pin{"learned60-cls-180", PINNED_LEARNEDCLS180_MAD_D, PINNED_LEARNEDCLS180_MAD_C, PINNED_LEARNEDCLS180_TOP1}}) {
     DepthModel m = load_model(models / pin.name);
     const fs::path set = small_images_set((models / pin.name / "camera.json").string(), "rocket.jpg");
     const FcnEvaluation e = evaluate_fcn(m, set, "all");
@@ -546,6 +551,19 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
     EXPECT_NEAR(e.mad_continuous, pin.mad_continuous, 0.03) << pin.name;
     EXPECT_NEAR(e.confusion.top1(), pin.top1, 0.01) << pin.name;
   }
+}
+
+// Without a "model" the continuous output reads kDefaultModel and the class map kDefaultDiscreteModel
+// (trained with the class loss kept, its class map is the better one); a named model wins either way.
+TEST(FcnModel, TheDefaultModelFollowsTheOutput) {
+  methods::Registry r;
+  register_fcn_methods(r);
+  const auto model_of = [&r](const json& spec) { return r.make(spec, "test")->describe().at("model").get<std::string>(); };
+  EXPECT_EQ(model_of({{"method", "fcn"}}), std::string("models/fcn/") + kDefaultModel);
+  EXPECT_EQ(model_of({{"method", "fcn"}, {"output", "discrete"}}), std::string("models/fcn/") + kDefaultDiscreteModel);
+  EXPECT_NE(std::string(kDefaultModel), kDefaultDiscreteModel);
+  EXPECT_EQ(model_of({{"method", "fcn"}, {"output", "discrete"}, {"model", "fixed-ft-180"}}), "models/fcn/fixed-ft-180");
+  EXPECT_EQ(model_of({{"method", "fcn"}, {"model", "fixed-cls-180"}}), "models/fcn/fixed-cls-180");
 }
 
 TEST(FcnModel, ExposureNormalisationIsTheClippedBoxMean) {

@@ -61,8 +61,8 @@ class Fcn : public MethodBase {
 void register_fcn_methods(Registry& r) {
   r.add("fcn", Task::Depth, "FCN depth (Ch. 5) with its jointly learned mask: models/fcn/<model> or a folder",
         [](const std::string& id, JsonFields& o) {
-          const std::string model = o.string("model", {}, kDefaultModel);
           const std::string out = o.string("output", {"continuous", "discrete"}, "continuous");
+          const std::string model = o.string("model", {}, out == "discrete" ? kDefaultDiscreteModel : kDefaultModel);
           // training: the Psi prior learned from the training frames; flat: divided out (label shift).
           const std::string prior = o.string("prior", {"training", "flat"}, "training");
           return std::make_unique<Fcn>(id, model, out == "continuous" ? Output::Continuous : Output::Discrete, prior == "flat");

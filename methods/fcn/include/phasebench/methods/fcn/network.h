@@ -87,6 +87,10 @@ void record_class_prior(const std::filesystem::path& dir, const std::vector<doub
 // with the longer continuous stage (models/README.md; learned60-mask-180 is the same network before
 // it, `default` the older 60-scene model of the same mask).
 inline constexpr const char* kDefaultModel = "learned60-ft-180";
+// The model for the discrete output (the class map) when none is named: the same network with the
+// class loss kept in its continuous stage (weight 0.25), whose class map is 4 points of top-1 better
+// and whose continuous Psi is 1 % worse than kDefaultModel's (README "FCN depth").
+inline constexpr const char* kDefaultDiscreteModel = "learned60-cls-180";
 std::filesystem::path default_model_dir();  // the source tree's models/fcn/<kDefaultModel>
 
 enum class Output { Discrete, Continuous };
