@@ -1,5 +1,5 @@
 add_library(phasebench_core
-  src/image.cpp src/image_io.cpp src/json_fields.cpp src/progress.cpp src/atomic_file.cpp src/sha256.cpp
+  src/image.cpp src/image_io.cpp src/json_fields.cpp src/progress.cpp src/atomic_file.cpp src/folder_lock.cpp src/sha256.cpp
   src/parallel.cpp src/memory.cpp src/npy.cpp src/shell.cpp src/paths.cpp src/plugin.cpp)
 add_library(phasebench::core ALIAS phasebench_core)
 target_include_directories(phasebench_core PUBLIC include)

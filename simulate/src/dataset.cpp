@@ -13,6 +13,7 @@
 #include <set>
 
 #include "phasebench/core/atomic_file.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/json_fields.h"
@@ -739,8 +740,9 @@ void refuse_train_test_overlap(const DatasetSpec& train, const DatasetSpec& held
   }
 }
 
-BuildReport build_dataset(const DatasetSpec& s, const fs::path& out) {
+BuildReport build_dataset(const DatasetSpec& s, const fs::path& out, bool wait_if_busy) {
   const auto t0 = std::chrono::steady_clock::now();
+  const FolderLock lock(out, "dataset build", wait_if_busy);
   fs::create_directories(out);
   const std::string spec_text = s.resolved.dump(1) + "\n";
   if (fs::exists(out / "spec.json")) {
@@ -847,7 +849,7 @@ json ensure_dataset(const DatasetRef& ref) {
     if (ref.spec.empty())
       throw UsageError("dataset " + ref.dir.string() + ": not built (no manifest.json) and no spec says how to build it");
     spdlog::info("building dataset {} from {}", ref.dir.string(), ref.spec.string());
-    build_dataset(load_dataset_spec(ref.spec), ref.dir);
+    build_dataset(load_dataset_spec(ref.spec), ref.dir, true);  // another bench may be building it: wait
   }
   json m = load_json_file(mf.string());
   if (!ref.spec.empty() && m.contains("spec")) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/sha256.h"
 #include "run_command.h"
@@ -178,6 +179,9 @@ std::vector<Case> cases() {
       {"input-destroyed", "depth --out = --raw", "depth --method constant-psi --raw {D}/sim/raw.png --out {D}/sim/raw.png", 2, {"--out"}},
       {"input-destroyed", "pointcloud --out = --depth", "pointcloud --rgb {D}/lin.exr --depth {D}/depth.exr --out {D}/depth.exr", 2, {".ply"}},
       {"input-destroyed", "bench --out is a file", "bench --suite {D}/suite_ok.json --out {D}/a_file", 2, {"not a folder"}},
+      // {D}/busy is held by this test (below) as another bench would hold it.
+      {"input-destroyed", "bench --out another bench is writing", "bench --suite {D}/suite_ok.json --out {D}/busy", 2,
+       {"in use by another phasebench process", "busy"}},
       {"input-destroyed", "dataset build --out is a file", "dataset build --spec {D}/spec.json --out {D}/a_file", 2, {"not a folder"}},
       // ---- silent wrong results
       {"silent-wrong", "metrics sRGB PNG vs linear EXR", "metrics --json --ref {D}/rgb.png --test {D}/lin.exr", 0, {"\"space\": \"srgb\""},
@@ -250,6 +254,7 @@ std::string expand(std::string s, const fs::path& d) {
 
 TEST_F(HostileInput, EveryCaseGivesItsExitCodeAndNamesWhatToFix) {
   std::map<std::string, int> per_class, failed;
+  const phasebench::FolderLock busy(D / "busy", "another bench");
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.cls + ": " + c.name);
     const auto r = phasebench::testing::run_phasebench("--log-level error " + expand(c.args, D));

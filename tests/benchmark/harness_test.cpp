@@ -14,6 +14,7 @@
 #include "phasebench/benchmark/regress.h"
 #include "phasebench/benchmark/stats.h"
 #include "phasebench/core/atomic_file.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 
@@ -286,6 +287,21 @@ std::map<std::string, std::map<std::string, double>> psnr_by_item(const fs::path
 
 // The diffraction ceiling is an oracle: the harness hands it the truth and it must score above
 // every method of the camera's raw (here the raw input and Wiener told Psi) on every image.
+TEST(Harness, AFolderAnotherBenchIsWritingIsRefusedBeforeAnythingIsWritten) {
+  const fs::path out = fs::temp_directory_path() / "phasebench_harness_locked";
+  fs::remove_all(out);
+  fs::create_directories(out / "run");
+  write_text_atomic(out / "run" / "leaderboard.json", "{}\n");  // the other bench's results so far
+  const json suite = {{"name", "locked"},
+                      {"datasets", {{{"dir", (out / "data").string()}, {"spec", (fs::path(PHASEBENCH_SOURCE_DIR) / "configs/datasets/hard.json").string()}}}},
+                      {"methods", {{{"method", "demosaic"}}}}};
+  const FolderLock other(out / "run", "bench --out");
+  EXPECT_THROW(run_suite(parse_suite(suite), out / "run"), UsageError);
+  EXPECT_EQ(read_text_file(out / "run" / "leaderboard.json"), "{}\n");
+  EXPECT_FALSE(fs::exists(out / "data")) << "the datasets were built before the folder was found busy";
+  fs::remove_all(out);
+}
+
 TEST(Harness, DiffractionCeilingIsAboveTheMethodsOnEveryItem) {
   const fs::path out = fs::temp_directory_path() / "phasebench_harness_ceiling";
   fs::remove_all(out);

@@ -1,7 +1,19 @@
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "phasebench/core/atomic_file.h"
+#include "phasebench/core/folder_lock.h"
+#include "phasebench/core/error.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
 
@@ -45,4 +57,79 @@ TEST(Rng, NormalAndPoissonMoments) {
     EXPECT_NEAR(m, lam, 5 * std::sqrt(lam / n)) << lam;
     EXPECT_NEAR(var / lam, 1.0, 0.03) << lam;
   }
+}
+
+namespace {
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("phasebench_lock_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST(FolderLock, ASecondUserIsRefusedNamingTheFolderAndTheHolder) {
+  const auto root = fresh_dir("second");
+  const auto d = root / "run";
+  EXPECT_EQ(FolderLock::lock_file(d), root / ".run.lock");
+  EXPECT_EQ(FolderLock::lock_file(d / ""), root / ".run.lock");  // a trailing slash names the same folder
+  {
+    const FolderLock a(d, "bench --out");
+    try {
+      const FolderLock b(d, "bench --out");
+      ADD_FAILURE() << "a folder in use was locked twice";
+    } catch (const UsageError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("bench --out " + d.string()), std::string::npos) << m;
+      EXPECT_NE(m.find("in use"), std::string::npos) << m;
+      EXPECT_NE(m.find("pid " + std::to_string(::getpid())), std::string::npos) << m;
+    }
+    EXPECT_FALSE(std::filesystem::exists(d / ".run.lock"));  // nothing is added inside the folder
+  }
+  EXPECT_NO_THROW(FolderLock(d, "bench --out"));  // released with its holder
+  write_text_atomic(root / "file", "x");
+  EXPECT_THROW(FolderLock(root / "file", "dataset build"), UsageError);
+  EXPECT_FALSE(std::filesystem::exists(root / ".file.lock"));  // nothing is made beside a file given as a folder
+  std::filesystem::remove_all(root);
+}
+
+TEST(FolderLock, WaitingBlocksUntilTheHolderLetsGo) {
+  const auto root = fresh_dir("wait");
+  std::atomic<bool> released{false};
+  auto a = std::make_unique<FolderLock>(root / "set", "dataset build");
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    released = true;  // before the release: the waiter can only get the lock after this
+    a.reset();
+  });
+  {
+    const FolderLock b(root / "set", "dataset build", true);
+    EXPECT_TRUE(released);
+  }
+  t.join();
+  std::filesystem::remove_all(root);
+}
+
+TEST(FolderLock, AKilledHolderLeavesNoStaleLock) {
+  const auto root = fresh_dir("killed");
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const FolderLock held(root / "run", "bench --out");
+    const char c = 1;
+    [[maybe_unused]] const auto w = ::write(ready[1], &c, 1);
+    for (;;) ::pause();
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  EXPECT_THROW(FolderLock(root / "run", "bench --out"), UsageError);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  EXPECT_NO_THROW(FolderLock(root / "run", "bench --out"));
+  ::close(ready[0]);
+  ::close(ready[1]);
+  std::filesystem::remove_all(root);
 }

@@ -4,6 +4,7 @@
 
 #include "phasebench/benchmark/report.h"
 #include "phasebench/core/atomic_file.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/error.h"
 
 namespace phasebench::bench {
@@ -13,6 +14,8 @@ RunSummary run_suite(const Suite& suite, const fs::path& out) {
   const auto t0 = std::chrono::steady_clock::now();
   // An output folder that cannot be written fails now, not after the scoring.
   fs::create_directories(out);
+  // Two benches writing one folder would overwrite each other's results and report.
+  const FolderLock lock(out, "bench --out");
   write_text_atomic(out / ".writable", "");
   fs::remove(out / ".writable");
   const nlohmann::json prov = provenance();

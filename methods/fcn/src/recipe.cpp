@@ -165,7 +165,7 @@ DepthModel train_fcn(const FcnTrainSpec& spec, const fs::path& out, const fs::pa
     if (!fs::exists(images_dir / "manifest.json")) {
       spdlog::info("building the images set {} through the model's camera ({} mask)", images_dir.string(),
                    spec.learn_mask ? "learned" : "fixed");
-      simulate::build_dataset(images_spec, images_dir);
+      simulate::build_dataset(images_spec, images_dir, true);  // a model training beside it may share the set: wait
     }
     const ImageSet train_set = load_image_set(images_dir, "train");
     model.class_prior = class_prior_of_set(images_dir, "train", net->spec().class_psi);

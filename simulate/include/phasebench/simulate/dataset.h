@@ -74,7 +74,9 @@ struct BuildReport {
   double seconds = 0;
   std::size_t files = 0, bytes = 0;
 };
-BuildReport build_dataset(const DatasetSpec& spec, const std::filesystem::path& out);
+// One build per folder at a time (FolderLock): a folder another process is building is refused, or
+// with wait_if_busy waited for (then found complete, or resumed).
+BuildReport build_dataset(const DatasetSpec& spec, const std::filesystem::path& out, bool wait_if_busy = false);
 
 // A dataset named by a suite or a training spec: its folder, and the spec it is built from when the
 // folder holds no manifest yet. JSON: {"dir": "...", "spec": "..."} (spec optional).
