@@ -552,9 +552,7 @@ CHECKS = [
     *[(r"\| `" + model + r"` \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| " + (r"([+−-][\d.]+) % \[([+−-][\d.]+), ([+−-][\d.]+)\]" if ref else "—")
        + r" \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) % / ([\d.]+) % \| ([\d.]+) \|",
        [ccm(model, "mad_psi_continuous"), ccm(model, "mad_psi_ci95", 0), ccm(model, "mad_psi_ci95", 1)]
-       + ([ccm(model, "change_vs_fixed-ft-180_percent", "mean"), ccm(model, "change_vs_fixed-ft-180_percent", "ci95", 0),
-           ccm(model, "change_vs_fixed-ft-180_percent", "ci95", 1)] if ref == "fixed-ft-180"  # the report's reference column
-          else [ccm_pair(ref, model, "mean"), ccm_pair(ref, model, "ci95", 0), ccm_pair(ref, model, "ci95", 1)] if ref else [])
+       + ([ccm_pair(ref, model, "mean"), ccm_pair(ref, model, "ci95", 0), ccm_pair(ref, model, "ci95", 1)] if ref else [])
        + [lambda model=model: 100 * ccm(model, "top1")(), lambda model=model: 100 * ccm(model, "within1")(),
           render_sweep_pct(d, "fcn-" + model + "-discrete", "top1"), render_sweep_pct(d, "fcn-" + model + "-discrete", "within1"),
           psi_sweep("render-sweep", d, "fcn-" + model, "metrics", "mad_psi", "mean")],

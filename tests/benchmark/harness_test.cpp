@@ -285,8 +285,7 @@ std::map<std::string, std::map<std::string, double>> psnr_by_item(const fs::path
   return psnr;
 }
 
-// The diffraction ceiling is an oracle: the harness hands it the truth and it must score above
-// every method of the camera's raw (here the raw input and Wiener told Psi) on every image.
+// A bench into a folder another bench is writing stops before it builds, scores or writes anything.
 TEST(Harness, AFolderAnotherBenchIsWritingIsRefusedBeforeAnythingIsWritten) {
   const fs::path out = fs::temp_directory_path() / "phasebench_harness_locked";
   fs::remove_all(out);
@@ -302,6 +301,8 @@ TEST(Harness, AFolderAnotherBenchIsWritingIsRefusedBeforeAnythingIsWritten) {
   fs::remove_all(out);
 }
 
+// The diffraction ceiling is an oracle: the harness hands it the truth and it must score above
+// every method of the camera's raw (here the raw input and Wiener told Psi) on every image.
 TEST(Harness, DiffractionCeilingIsAboveTheMethodsOnEveryItem) {
   const fs::path out = fs::temp_directory_path() / "phasebench_harness_ceiling";
   fs::remove_all(out);
