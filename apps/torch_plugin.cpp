@@ -2,9 +2,12 @@
 // LibTorch costs 0.6 s, which commands that never train or run a network should not pay).
 //   phasebench_register_methods  the FCN methods (the registry calls it when an fcn method is made)
 //   phasebench_torch_command     train lista, train fcn, fcn evaluate (cmd_train.cpp calls it)
+#include <memory>
 #include <string>
+#include <utility>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/json_fields.h"
 #include "phasebench/core/sha256.h"
 #include "phasebench/methods/fcn/evaluate.h"
@@ -19,9 +22,22 @@ using namespace phasebench;
 
 extern "C" void phasebench_register_methods(methods::Registry& r) { fcn::register_fcn_methods(r); }
 
+namespace {
+// One training per model folder and per checkpoint: two runs of one spec would overwrite each
+// other's checkpoints and model files. --work itself stays shared (every spec's checkpoints and the
+// FCN's images sets, which dataset builds lock on their own), so the lock is on the spec's name in it.
+std::pair<std::unique_ptr<FolderLock>, std::unique_ptr<FolderLock>> lock_training(const std::string& what, const json& a,
+                                                                                  const std::string& name) {
+  auto out = std::make_unique<FolderLock>(a.at("out").get<std::string>(), what + " --out");
+  auto work = FolderLock::member(a.at("work").get<std::string>(), name, what + " --work", FolderLock::IfBusy::refuse);
+  return {std::move(out), std::move(work)};
+}
+}  // namespace
+
 extern "C" void phasebench_torch_command(const std::string& command, const json& a, json& result) {
   if (command == "train lista") {
     const lista::ListaTrainSpec spec = lista::load_lista_train_spec(a.at("spec").get<std::string>());
+    const auto locks = lock_training("train lista", a, spec.name);
     lista::TrainReport rep;
     const lista::Network net = lista::train_lista(spec, a.at("out").get<std::string>(), a.at("work").get<std::string>(), &rep);
     result = {{"out", a.at("out")},
@@ -35,6 +51,7 @@ extern "C" void phasebench_torch_command(const std::string& command, const json&
               {"seconds", rep.seconds}};
   } else if (command == "train fcn") {
     const fcn::FcnTrainSpec spec = fcn::load_fcn_train_spec(a.at("spec").get<std::string>());
+    const auto locks = lock_training("train fcn", a, spec.name);
     const fcn::DepthModel m = fcn::train_fcn(spec, a.at("out").get<std::string>(), fs::path(a.at("work").get<std::string>()) / spec.name,
                                               fs::path(a.at("work").get<std::string>()) / "images");
     result = {{"out", a.at("out")}, {"training", m.provenance}};

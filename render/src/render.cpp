@@ -11,6 +11,7 @@
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/progress.h"
 #include "phasebench/core/rng.h"
@@ -287,26 +288,45 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
   for (int i = 0; i < count; ++i)
     if (i % shard_count == shard_index) mine.push_back(i);
   Progress progress("render " + preset, mine.size());
-  for (int i : mine) {
+  // One process per scene (FolderLock::member, beside the set): two runs whose shards overlap share
+  // the work instead of rendering one scene into the same folder at once. A scene another process
+  // holds is left to it and waited for at the end, so every scene of this shard is finished (by one
+  // of them) when this returns; if that process died, this one renders it.
+  std::vector<int> busy;
+  const auto do_scene = [&](int i, FolderLock::IfBusy if_busy) {
     char id[32];
     std::snprintf(id, sizeof id, "%s-%04d", preset.c_str(), i);
     const fs::path dir = out / "items" / id;
     const json spec = preset_scene_spec(p, cam, i, seed, opt);
-    ++rep.scenes;
-    if (fs::exists(dir / "meta.json") && fs::exists(dir / "spec.json") &&
-        json::parse(read_text_file(dir / "spec.json")) == spec) {
-      ++rep.skipped;
-      progress.tick();
-      continue;
-    }
+    const auto finished = [&] {
+      return fs::exists(dir / "meta.json") && fs::exists(dir / "spec.json") && json::parse(read_text_file(dir / "spec.json")) == spec;
+    };
+    if (finished()) return ++rep.skipped, true;
+    const auto lock = FolderLock::member(out, id, "render", if_busy);
+    if (!lock) return false;
+    if (finished()) return ++rep.skipped, true;  // finished by another process since the first look
     fs::remove(dir / "meta.json");
     const json meta = render_scene(spec, dir, opt, &cam);
     spdlog::info("{}: {:.1f} s, {} Psi bins, clamped {:.1f} %", id, meta["render_seconds_total"].get<double>(),
                  meta["psi"]["occupied_bins"].get<int>(), 100 * meta["psi"]["clamped_fraction"].get<double>());
     ++rep.rendered;
+    return true;
+  };
+  for (int i : mine) {
+    ++rep.scenes;
+    if (!do_scene(i, FolderLock::IfBusy::skip)) {
+      busy.push_back(i);
+      continue;
+    }
+    progress.tick();
+  }
+  for (int i : busy) {
+    do_scene(i, FolderLock::IfBusy::wait);
     progress.tick();
   }
   progress.finish();
+  // The manifest is written by one process at a time, each from its own scan of what has landed.
+  const FolderLock manifest_lock(out, "render manifest", true);
   // Manifest of every finished scene in the folder (all shards that have landed here). Other shards
   // may be rendering into it right now (a Snakemake or Slurm run): only items whose meta.json exists
   // (written last) are listed, and files that vanish mid-scan are skipped. The last shard to finish,

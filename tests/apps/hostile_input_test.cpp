@@ -182,6 +182,13 @@ std::vector<Case> cases() {
       // {D}/busy is held by this test (below) as another bench would hold it.
       {"input-destroyed", "bench --out another bench is writing", "bench --suite {D}/suite_ok.json --out {D}/busy", 2,
        {"in use by another phasebench process", "busy"}},
+      // ... as another training holds {D}/busy, and the name t4-psi8 in {D}/work.
+      {"input-destroyed", "train --out another training is writing",
+       "train lista --spec " PHASEBENCH_SOURCE_DIR "/configs/lista/t4-psi8.json --out {D}/busy --work {D}/o/work", 2,
+       {"train lista --out", "in use by another phasebench process"}},
+      {"input-destroyed", "train --work checkpoint another training is writing",
+       "train lista --spec " PHASEBENCH_SOURCE_DIR "/configs/lista/t4-psi8.json --out {D}/o/t4 --work {D}/work", 2,
+       {"train lista --work", "t4-psi8", "in use by another phasebench process"}},
       {"input-destroyed", "dataset build --out is a file", "dataset build --spec {D}/spec.json --out {D}/a_file", 2, {"not a folder"}},
       // ---- silent wrong results
       {"silent-wrong", "metrics sRGB PNG vs linear EXR", "metrics --json --ref {D}/rgb.png --test {D}/lin.exr", 0, {"\"space\": \"srgb\""},
@@ -255,6 +262,7 @@ std::string expand(std::string s, const fs::path& d) {
 TEST_F(HostileInput, EveryCaseGivesItsExitCodeAndNamesWhatToFix) {
   std::map<std::string, int> per_class, failed;
   const phasebench::FolderLock busy(D / "busy", "another bench");
+  const auto checkpoint = phasebench::FolderLock::member(D / "work", "t4-psi8", "another training", phasebench::FolderLock::IfBusy::refuse);
   for (const Case& c : cases()) {
     SCOPED_TRACE(c.cls + ": " + c.name);
     const auto r = phasebench::testing::run_phasebench("--log-level error " + expand(c.args, D));

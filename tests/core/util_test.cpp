@@ -110,6 +110,32 @@ TEST(FolderLock, WaitingBlocksUntilTheHolderLetsGo) {
   std::filesystem::remove_all(root);
 }
 
+TEST(FolderLock, AMemberIsLockedBesideTheFolderAndABusyOneCanBeSkipped) {
+  const auto root = fresh_dir("member");
+  const auto set = root / "render";
+  EXPECT_EQ(FolderLock::member_lock_file(set, "fcn-0003"), root / ".render.locks" / "fcn-0003.lock");
+  {
+    const auto a = FolderLock::member(set, "fcn-0003", "render", FolderLock::IfBusy::refuse);
+    ASSERT_NE(a, nullptr);
+    EXPECT_EQ(FolderLock::member(set, "fcn-0003", "render", FolderLock::IfBusy::skip), nullptr);
+    try {
+      FolderLock::member(set, "fcn-0003", "render", FolderLock::IfBusy::refuse);
+      ADD_FAILURE() << "a member in use was locked twice";
+    } catch (const UsageError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find((set / "fcn-0003").string()), std::string::npos) << m;
+      EXPECT_NE(m.find("pid " + std::to_string(::getpid())), std::string::npos) << m;
+    }
+    EXPECT_NE(FolderLock::member(set, "fcn-0004", "render", FolderLock::IfBusy::skip), nullptr);  // members are independent
+    const FolderLock whole(set, "render manifest");  // and independent of the folder's own lock
+  }
+  EXPECT_NE(FolderLock::member(set, "fcn-0003", "render", FolderLock::IfBusy::skip), nullptr);  // released with its holder
+  EXPECT_FALSE(std::filesystem::exists(set));  // nothing is made inside (or as) the folder
+  EXPECT_THROW(FolderLock::member(set, "../x", "render", FolderLock::IfBusy::skip), UsageError);
+  EXPECT_THROW(FolderLock::member(set, "", "render", FolderLock::IfBusy::skip), UsageError);
+  std::filesystem::remove_all(root);
+}
+
 TEST(FolderLock, AKilledHolderLeavesNoStaleLock) {
   const auto root = fresh_dir("killed");
   int ready[2];

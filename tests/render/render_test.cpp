@@ -3,13 +3,18 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <thread>
 #include <vector>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/render/postprocess.h"
 #include "phasebench/simulate/dataset.h"
@@ -276,6 +281,55 @@ TEST(Render, ABlenderCrashIsRetriedAndTheSceneComesOutTheSame) {
   EXPECT_EQ(meta["blender_attempts"], 2);
   EXPECT_TRUE(fs::exists(dir / "scene" / "log-crash1.txt"));
   for (float v : read_image(dir / "scene" / "depth.exr", ReadOptions{{"Z"}}).data) ASSERT_NEAR(v, 1.25, 1e-5);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace phasebench::render
+
+namespace phasebench::render {
+namespace {
+
+TEST(RenderSet, ASceneAnotherProcessHoldsIsLeftToItAndWaitedForAtTheEnd) {
+  // No Blender needed: a stand-in that records which scene it was asked for and fails, which ends
+  // the run at the first scene this process takes on.
+  const fs::path dir = tmp("set_busy");
+  fs::create_directories(dir);
+  const fs::path fake = dir / "blender-record.sh", calls = dir / "calls.txt";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\necho \"$@\" >> '" << calls.string() << "'\nexit 3\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  const auto called = [&] {
+    std::ifstream f(calls);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  RenderOptions o;
+  o.blender = fake.string();
+  const fs::path out = dir / "set";
+  const auto cam = simulate::load_camera("thesis-kowa");
+  auto held = FolderLock::member(out, "quick-0000", "another render", FolderLock::IfBusy::refuse);
+  // Scene 0 is another process's: this run goes on to scene 1 without touching it.
+  EXPECT_THROW(render_set("quick", 2, out, 0, 1, false, cam, o, 1), Error);
+  EXPECT_NE(called().find("quick-0001"), std::string::npos) << called();
+  EXPECT_EQ(called().find("quick-0000"), std::string::npos) << called();
+  EXPECT_FALSE(fs::exists(out / "items" / "quick-0000"));
+  // Only the held scene: the run waits for it, and takes it on once the holder lets go unfinished
+  // (it died, say); nothing of the lock is left inside the set.
+  fs::remove(calls);
+  std::atomic<bool> released{false};
+  std::thread t([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    released = true;
+    held.reset();
+  });
+  EXPECT_THROW(render_set("quick", 1, out, 0, 1, true, cam, o, 1), Error);
+  EXPECT_TRUE(released);
+  t.join();
+  EXPECT_NE(called().find("quick-0000"), std::string::npos) << called();
+  for (const auto& e : fs::recursive_directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".lock"), std::string::npos) << e.path();
   fs::remove_all(dir);
 }
 
