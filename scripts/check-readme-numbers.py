@@ -245,6 +245,11 @@ def by_psi(report, dataset, method, psi, metric="psnr_db"):
 
 
 CHECKS = [
+    # OMP's error target (reports/sparse-error-target; issue 16).
+    (r"the default gain 1.15 scores ([\d.]+) dB, 0.8 and 1.6 score\n([\d.]+) and ([\d.]+), 0.5 and 2.5 score ([\d.]+) and ([\d.]+), and 16 atoms at 1.15 score ([\d.]+)\.",
+     [rep("sparse-error-target", "natural-uniform-psi8-table2", m) for m in
+      ("omp-g1.15", "omp-g0.8", "omp-g1.6", "omp-g0.5", "omp-g2.5", "omp-g1.15-a16")],
+     [0.005] * 6),
     # The blind-deblurring row (reports/blind-baseline; issue 16).
     (r"images at Ψ = 8\): ([\d.]+) \[[\d., ]+\] dB / ([\d.]+) against the raw's ([\d.]+) / ([\d.]+) \(the thesis: 24.57 / 0.68\);\nthe same camera with the mask: ([\d.]+) against (\d+\.\d+)",
      [rep("blind-baseline", "kodak-uniform-psi8-table2-clear", "blind-deconvolution"),

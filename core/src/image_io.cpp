@@ -93,14 +93,20 @@ void png_warning_handler(png_structp, png_const_charp) {}
 
 ImageHeader read_png_header(const fs::path& path);
 
-Image read_png(const fs::path& path) {
-  PngReadGuard g;
-  PngError err;
+// The file and libpng's read structures, owned by the guard; the caller sets its own setjmp frame
+// next (libpng's errors jump back to it, so it cannot live in a helper that has returned).
+void open_png_reader(PngReadGuard& g, PngError& err, const fs::path& path) {
   g.file = std::fopen(path.c_str(), "rb");
   if (!g.file) throw UsageError("cannot open image " + path.string());
   g.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, png_error_handler, png_warning_handler);
   g.info = g.png ? png_create_info_struct(g.png) : nullptr;
   if (!g.png || !g.info) throw Error("libpng: out of memory");
+}
+
+Image read_png(const fs::path& path) {
+  PngReadGuard g;
+  PngError err;
+  open_png_reader(g, err, path);
   // Everything that allocates lives outside the setjmp frame, held by the guard or by `rows`.
   std::vector<unsigned char> buffer;
   std::vector<png_bytep> rows;
@@ -156,11 +162,7 @@ Image read_png(const fs::path& path) {
 ImageHeader read_png_header(const fs::path& path) {
   PngReadGuard g;
   PngError err;
-  g.file = std::fopen(path.c_str(), "rb");
-  if (!g.file) throw UsageError("cannot open image " + path.string());
-  g.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, png_error_handler, png_warning_handler);
-  g.info = g.png ? png_create_info_struct(g.png) : nullptr;
-  if (!g.png || !g.info) throw Error("libpng: out of memory");
+  open_png_reader(g, err, path);
   ImageHeader hd;
   hd.format = "png";
   if (setjmp(png_jmpbuf(g.png))) throw UsageError("image " + path.string() + " is corrupt or truncated: " + err.message);

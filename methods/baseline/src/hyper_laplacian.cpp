@@ -12,6 +12,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/parallel.h"
+#include "fft_canvas.h"
 
 namespace phasebench::baseline {
 
@@ -111,17 +112,12 @@ Image hyper_laplacian_deconvolve(const Image& rgb_in, const std::vector<simulate
   parallel_for(rgb.channels, [&](int c) {
     const simulate::Kernel& k = psf[std::size_t(c)];
     const int r = k.size / 2, w = rgb.width, h = rgb.height;
-    cv::Mat img(h, w, CV_32F, rgb.plane(c)), padded;
-    cv::copyMakeBorder(img, padded, r, r, r, r, cv::BORDER_REFLECT_101);
-    const int W = cv::getOptimalDFTSize(padded.cols), H = cv::getOptimalDFTSize(padded.rows);
-    cv::Mat x = cv::Mat::zeros(H, W, CV_64F), kern = cv::Mat::zeros(H, W, CV_64F);
+    cv::Mat img(h, w, CV_32F, rgb.plane(c));
     // Beyond the reflected margin the canvas repeats the border rows and columns, so the circular
     // gradients there are small, not a jump back to zero.
-    cv::Mat canvas;
-    cv::copyMakeBorder(padded, canvas, 0, H - padded.rows, 0, W - padded.cols, cv::BORDER_REPLICATE);
-    canvas.convertTo(x, CV_64F);
-    for (int y = 0; y < k.size; ++y)
-      for (int xx = 0; xx < k.size; ++xx) kern.at<double>((y - r + H) % H, (xx - r + W) % W) = k.at(xx, y);
+    FftCanvas fc = fft_canvas(img, k, CanvasFill::replicate);
+    const int W = fc.image.cols, H = fc.image.rows;
+    cv::Mat &x = fc.image, &kern = fc.kernel;
     cv::Mat fy, fk;
     cv::dft(x, fy, cv::DFT_COMPLEX_OUTPUT);
     cv::dft(kern, fk, cv::DFT_COMPLEX_OUTPUT);

@@ -9,6 +9,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/parallel.h"
+#include "fft_canvas.h"
 
 namespace phasebench::baseline {
 
@@ -21,14 +22,10 @@ Image wiener_deconvolve(const Image& rgb_in, const std::vector<simulate::Kernel>
   parallel_for(rgb.channels, [&](int c) {
     const simulate::Kernel& k = psf[std::size_t(c)];
     const int r = k.size / 2, w = rgb.width, h = rgb.height;
-    cv::Mat img(h, w, CV_32F, rgb.plane(c)), padded;
-    cv::copyMakeBorder(img, padded, r, r, r, r, cv::BORDER_REFLECT_101);
-    const int W = cv::getOptimalDFTSize(padded.cols), H = cv::getOptimalDFTSize(padded.rows);
-    cv::Mat canvas = cv::Mat::zeros(H, W, CV_64F), kern = cv::Mat::zeros(H, W, CV_64F);
-    padded.convertTo(canvas(cv::Rect(0, 0, padded.cols, padded.rows)), CV_64F);
-    // The kernel centred at the origin (wrapped), so the product is a convolution without shift.
-    for (int y = 0; y < k.size; ++y)
-      for (int x = 0; x < k.size; ++x) kern.at<double>((y - r + H) % H, (x - r + W) % W) = k.at(x, y);
+    cv::Mat img(h, w, CV_32F, rgb.plane(c));
+    const FftCanvas fc = fft_canvas(img, k, CanvasFill::zero);
+    const int W = fc.image.cols, H = fc.image.rows;
+    const cv::Mat &canvas = fc.image, &kern = fc.kernel;
     // Signal spectrum: natural images fall as 1/f^2 (f in cycles per pixel, f0 the floor at the
     // lowest frequencies), scaled so its mean equals the channel's variance; noise is white. So the
     // noise-to-signal ratio grows with f^2 instead of being one constant (a white-signal model

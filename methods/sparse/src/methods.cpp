@@ -44,8 +44,10 @@ class Omp : public MethodBase {
  public:
   Omp(std::string id, bool told, std::vector<double> psis, EdofOptions eo, DictionaryChoice dict)
       : MethodBase(std::move(id), Task::Restore, told,
-                   merged(told ? json{{"stride", eo.stride}, {"max_atoms", eo.max_atoms}}
-                               : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
+                   merged(merged(told ? json{{"stride", eo.stride}, {"max_atoms", eo.max_atoms}}
+                                      : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
+                                 // listed only when set, so the default's record (and the leaderboards') stays as it was
+                                 eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object()),
                           dict.describe())),
         psis_(std::move(psis)), eo_(eo), dict_(std::move(dict)) {}
   void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
@@ -133,6 +135,7 @@ EdofOptions edof_options(JsonFields& o) {
   EdofOptions eo;
   eo.stride = o.integer("stride", 1, 8, eo.stride);
   eo.max_atoms = o.integer("max_atoms", 1, 64, eo.max_atoms);
+  eo.error_gain = o.number("error_gain", 0.01, 100, eo.error_gain);
   return eo;
 }
 }  // namespace
