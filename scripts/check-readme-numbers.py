@@ -244,7 +244,19 @@ def by_psi(report, dataset, method, psi, metric="psnr_db"):
     return f
 
 
+def held_out(method, key="held_out_mean_psnr_db"):
+    return lambda: load("reports/sparse-decoder/ridge/held_out.json")["methods"][method][key]
+
+
 CHECKS = [
+    # OMP's learned decoder (reports/sparse-decoder; issue 16).
+    (r"\(held-out mean ([\d.]+) to ([\d.]+) dB against ([\d.]+)\) and gains at most\n([\d.]+) dB on the six it trained on; on the 16 Kodak images \(`configs/suites/omp-decoder-kodak.json`, ridge 1e-3\)\nit scores ([\d.]+) against ([\d.]+) dB under thesis-table2 and ([\d.]+) against ([\d.]+) on thesis-kowa",
+     [held_out("dec-r0.001"), held_out("dec-r1.0"), held_out("omp"),
+      lambda: max(held_out(m, "trained_on_mean_psnr_db")() for m in ("dec-r0.001", "dec-r0.01", "dec-r0.1", "dec-r0.3", "dec-r1.0"))
+      - held_out("omp", "trained_on_mean_psnr_db")(),
+      rep("sparse-decoder/kodak", "kodak-uniform-psi8-table2", "omp-decoder"), rep("sparse-decoder/kodak", "kodak-uniform-psi8-table2", "omp"),
+      rep("sparse-decoder/kodak", "kodak-uniform-psi8", "omp-decoder"), rep("sparse-decoder/kodak", "kodak-uniform-psi8", "omp")],
+     [0.005, 0.0051, 0.005, 0.006] + [0.005] * 4),
     # OMP's error target (reports/sparse-error-target; issue 16).
     (r"the default gain 1.15 scores ([\d.]+) dB, 0.8 and 1.6 score\n([\d.]+) and ([\d.]+), 0.5 and 2.5 score ([\d.]+) and ([\d.]+), and 16 atoms at 1.15 score ([\d.]+)\.",
      [rep("sparse-error-target", "natural-uniform-psi8-table2", m) for m in

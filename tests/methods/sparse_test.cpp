@@ -3,6 +3,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "phasebench/core/npy.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
+#include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/methods/sparse/edof.h"
@@ -471,4 +473,92 @@ TEST(SparseMethods, DatasetBuilderHardCasesGiveNoNanAndNoCrash) {
 }
 
 }  // namespace
+// ---- learned EDOF decoder (decoder.h): the regression against its dense formula and known answers.
+namespace {
+SparseCodes random_codes(int signals, int atoms, int max_count, std::mt19937& g) {
+  SparseCodes z;
+  z.signals = signals;
+  z.stride = max_count;
+  z.count.assign(std::size_t(signals), 0);
+  z.atom.assign(std::size_t(signals) * max_count, 0);
+  z.coef.assign(std::size_t(signals) * max_count, 0.0);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < signals; ++i) {
+    std::vector<int> pool(std::size_t(atoms - 1));  // the last atom is never used
+    for (int a = 0; a < atoms - 1; ++a) pool[std::size_t(a)] = a;
+    std::shuffle(pool.begin(), pool.end(), g);
+    z.count[std::size_t(i)] = int(g() % unsigned(max_count + 1));
+    for (int j = 0; j < z.count[std::size_t(i)]; ++j) {
+      z.atom[std::size_t(i) * max_count + j] = pool[std::size_t(j)];
+      z.coef[std::size_t(i) * max_count + j] = u(g);
+    }
+  }
+  return z;
+}
+}  // namespace
+
+TEST(Decoder, ThePhysicalDecoderRestoresWhatTheSharpAtomsRestore) {
+  const simulate::Optics optics(kowa());
+  const MultiFocusDictionary dict(load_dictionary(kModel), optics, {});  // zero-context: no training images needed
+  Image raw(37, 29, 1);
+  std::mt19937 g(3);
+  for (float& v : raw.data) v = float(g() % 256) / 255.0f;
+  LearnedDecoder dec;
+  for (int phase = 0; phase < 4; ++phase) dec.atoms[std::size_t(phase)] = physical_decoder(dict, phase);
+  for (int stride : {1, 2}) {
+    EdofOptions eo;
+    eo.stride = stride;
+    const Image a = restore_edof(raw, dict, eo), b = restore_edof(raw, dict, eo, nullptr, &dec);
+    ASSERT_EQ(a.data.size(), b.data.size());
+    for (std::size_t i = 0; i < a.data.size(); ++i) ASSERT_NEAR(a.data[i], b.data[i], 1e-6) << i;
+  }
+  // A decoder is for the joint (blind) coder it was learned for.
+  EdofOptions told;
+  told.sub = 0;
+  EXPECT_THROW(restore_edof(raw, dict, told, nullptr, &dec), UsageError);
+  dec.atoms[1].conservativeResize(Eigen::NoChange, dec.atoms[1].cols() - 1);
+  EXPECT_THROW(restore_edof(raw, dict, {}, nullptr, &dec), Error);
+}
+
+TEST(Decoder, NormalEquationsAndSolveEqualTheDenseRidgeRegression) {
+  std::mt19937 g(5);
+  const int n = 300, k = 12, dim = 7;
+  const SparseCodes z = random_codes(n, k, 4, g);
+  const Eigen::MatrixXd t = Eigen::MatrixXd::Random(dim, n), prior = Eigen::MatrixXd::Random(dim, k);
+  Eigen::MatrixXd aat = Eigen::MatrixXd::Zero(k, k), tat = Eigen::MatrixXd::Zero(dim, k);
+  // In two batches, as learn_decoder accumulates image by image.
+  SparseCodes first = z, second = z;
+  first.signals = 100;
+  accumulate_decoder_normal_equations(first, t.leftCols(100), aat, tat);
+  second.signals = n - 100;
+  second.count.erase(second.count.begin(), second.count.begin() + 100);
+  second.atom.erase(second.atom.begin(), second.atom.begin() + 100 * z.stride);
+  second.coef.erase(second.coef.begin(), second.coef.begin() + 100 * z.stride);
+  accumulate_decoder_normal_equations(second, t.rightCols(n - 100), aat, tat);
+  const Eigen::MatrixXd a = z.dense(k);
+  EXPECT_LT((aat - a * a.transpose()).norm(), 1e-10);
+  EXPECT_LT((tat - t * a.transpose()).norm(), 1e-10);
+  const double ridge = 0.05, lambda = ridge * (a * a.transpose()).diagonal().mean();
+  const Eigen::MatrixXd want =
+      (t * a.transpose() + lambda * prior) * (a * a.transpose() + lambda * Eigen::MatrixXd::Identity(k, k)).inverse();
+  EXPECT_LT((solve_decoder(aat, tat, prior, ridge) - want).norm(), 1e-9 * want.norm());
+  EXPECT_THROW(solve_decoder(aat, tat, prior, 0), UsageError);
+}
+
+TEST(Decoder, RecoversAnExactLinearDecoderAndKeepsThePriorWhereNothingWasSeen) {
+  std::mt19937 g(9);
+  const int n = 2000, k = 10, dim = 6;
+  const SparseCodes z = random_codes(n, k, 3, g);
+  const Eigen::MatrixXd truth = Eigen::MatrixXd::Random(dim, k), prior = Eigen::MatrixXd::Random(dim, k);
+  const Eigen::MatrixXd t = truth * z.dense(k);  // targets an exact linear decoder explains
+  Eigen::MatrixXd aat = Eigen::MatrixXd::Zero(k, k), tat = Eigen::MatrixXd::Zero(dim, k);
+  accumulate_decoder_normal_equations(z, t, aat, tat);
+  const Eigen::MatrixXd weak = solve_decoder(aat, tat, prior, 1e-10);
+  EXPECT_LT((weak.leftCols(k - 1) - truth.leftCols(k - 1)).norm(), 1e-6 * truth.norm());
+  // The atom no code used keeps the physical decoder's column, exactly (whatever the ridge).
+  EXPECT_LT((weak.col(k - 1) - prior.col(k - 1)).norm(), 1e-12);
+  // A huge ridge gives the prior back.
+  EXPECT_LT((solve_decoder(aat, tat, prior, 1e8) - prior).norm(), 1e-5 * prior.norm());
+}
+
 }  // namespace phasebench::sparse

@@ -6,15 +6,18 @@
 #include <string>
 
 #include "phasebench/core/error.h"
+#include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/patches.h"
 
 namespace phasebench::sparse {
 
-Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats) {
+Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats,
+                   const LearnedDecoder* decoder) {
   const auto t0 = std::chrono::steady_clock::now();
   if (raw.channels != 1) throw UsageError("restore: the raw image must have one channel (a Bayer mosaic)");
   if (opt.stride < 1) throw UsageError("restore: stride must be >= 1");
   if (opt.sub >= static_cast<int>(dict.psis().size())) throw UsageError("restore: sub-dictionary index out of range");
+  if (decoder && opt.sub >= 0) throw UsageError("restore: a learned decoder is for blind coding (all sub-dictionaries)");
   for (float v : raw.data)
     if (!std::isfinite(v)) throw UsageError("restore: the raw image contains NaN or inf");
   const int p = dict.patch();
@@ -35,7 +38,10 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
     Eigen::MatrixXd y = extract_patches(raw, o, p);
     const Eigen::MatrixXd dc = remove_mosaic_dc(y, patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p));
     const SparseCodes z = coder.omp->encode(y, omp);
-    // Sharp patches: per-colour DC + D (a / s) (Eq. 58: the same sharp atoms behind every sub-dictionary).
+    // Sharp patches: per-colour DC + D (a / s) (Eq. 58: the same sharp atoms behind every sub-dictionary),
+    // or per-colour DC + D_dec a with a learned decoder.
+    const Eigen::MatrixXd* dec = decoder ? &decoder->atoms[std::size_t(phase)] : nullptr;
+    if (dec && dec->cols() != Eigen::Index(coder.columns.size())) throw Error("restore: the decoder belongs to another dictionary");
     Eigen::MatrixXd x(d.rows(), Eigen::Index(o.size()));
     const int pp = p * p;
 #pragma omp parallel for schedule(static)
@@ -44,6 +50,10 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
       for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).setConstant(dc(c, i));
       for (int j = 0; j < z.count[i]; ++j) {
         const std::size_t k = std::size_t(i) * z.stride + j;
+        if (dec) {
+          col.noalias() += z.coef[k] * dec->col(z.atom[k]);
+          continue;
+        }
         const auto& m = coder.columns[z.atom[k]];
         col.noalias() += (z.coef[k] / m.norm) * d.col(m.atom);
       }

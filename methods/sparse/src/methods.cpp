@@ -6,6 +6,7 @@
 
 #include "phasebench/core/error.h"
 #include "phasebench/core/paths.h"
+#include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/depth.h"
 #include "phasebench/methods/sparse/edof.h"
 
@@ -42,14 +43,20 @@ json merged(json a, const json& b) {
 
 class Omp : public MethodBase {
  public:
-  Omp(std::string id, bool told, std::vector<double> psis, EdofOptions eo, DictionaryChoice dict)
+  Omp(std::string id, bool told, std::vector<double> psis, EdofOptions eo, DictionaryChoice dict, bool learned_decoder = false,
+      DecoderTraining decoder_training = {})
       : MethodBase(std::move(id), Task::Restore, told,
                    merged(merged(told ? json{{"stride", eo.stride}, {"max_atoms", eo.max_atoms}}
                                       : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
                                  // listed only when set, so the default's record (and the leaderboards') stays as it was
-                                 eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object()),
+                                 merged(eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object(),
+                                        learned_decoder ? json{{"decoder", "learned"}, {"decoder_psis", decoder_training.psis},
+                                                               {"decoder_ridge", decoder_training.ridge},
+                                                               {"decoder_holdout", decoder_training.holdout}}
+                                                        : json::object())),
                           dict.describe())),
-        psis_(std::move(psis)), eo_(eo), dict_(std::move(dict)) {}
+        psis_(std::move(psis)), eo_(eo), dict_(std::move(dict)), learned_decoder_(learned_decoder),
+        decoder_training_(std::move(decoder_training)) {}
   void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
     sharp_ = dict_.load(&context_);
     optics_ = &o;
@@ -59,6 +66,8 @@ class Omp : public MethodBase {
       mo.psis = psis_;
       mo.context = context_;
       blind_ = std::make_unique<MultiFocusDictionary>(sharp_, o, mo);
+      // The decoder learns from the dictionary's own training images, imaged through this camera.
+      if (learned_decoder_) decoder_ = learn_decoder(*blind_, o, context_, eo_, decoder_training_);
     }
   }
   void prepare_item(const MethodInput& in) override {
@@ -68,7 +77,7 @@ class Omp : public MethodBase {
     EdofStats st;
     MethodOutput o;
     const MultiFocusDictionary& d = told_ ? told_dictionary(in) : *blind_;
-    o.rgb = restore_edof(in.raw, d, eo_, &st);
+    o.rgb = restore_edof(in.raw, d, eo_, &st, told_ ? nullptr : decoder_.get());
     o.stats = {{"psis", d.psis()}, {"patches", st.patches}, {"mean_atoms", st.mean_atoms}, {"sub_usage", st.sub_usage},
                {"dropped_atoms", d.dropped_atoms()}, {"seconds", st.seconds}};
     return o;
@@ -91,6 +100,9 @@ class Omp : public MethodBase {
   std::vector<double> psis_;
   EdofOptions eo_;
   DictionaryChoice dict_;
+  bool learned_decoder_ = false;
+  std::shared_ptr<const LearnedDecoder> decoder_;
+  DecoderTraining decoder_training_;
   Dictionary sharp_;
   ContextTraining context_;
   const simulate::Optics* optics_ = nullptr;
@@ -145,7 +157,16 @@ void register_sparse_methods(Registry& r) {
         [](const std::string& id, JsonFields& o) {
           auto psis = o.grid("psis", -1000, 1000, MultiFocusOptions{}.psis);
           const EdofOptions eo = edof_options(o);
-          return std::make_unique<Omp>(id, false, std::move(psis), eo, DictionaryChoice::read(o));
+          const bool learned = o.string("decoder", {"sharp", "learned"}, "sharp") == "learned";
+          DecoderTraining dt;
+          if (learned) {
+            dt.psis = o.grid("decoder_psis", -1000, 1000, dt.psis);
+            dt.ridge = o.number("decoder_ridge", 1e-12, 1e6, dt.ridge);
+            dt.holdout = o.integer("decoder_holdout", 0, 1000, dt.holdout);
+          }
+          DictionaryChoice dict = DictionaryChoice::read(o);
+          if (learned && !dict.context) throw UsageError(id + ": decoder \"learned\" needs atom_blur \"context\" (its training images)");
+          return std::make_unique<Omp>(id, false, std::move(psis), eo, std::move(dict), learned, std::move(dt));
         });
   r.add("omp-psi", Task::Restore, "sparse EDOF with the sub-dictionary of the image's median true Psi (told Psi)",
         [](const std::string& id, JsonFields& o) {

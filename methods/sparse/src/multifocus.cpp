@@ -1,5 +1,7 @@
 #include "phasebench/methods/sparse/multifocus.h"
 
+#include "matrix_cache.h"
+
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -95,6 +97,9 @@ namespace {
 std::mutex cache_mu;
 std::map<std::string, Eigen::MatrixXd> cache;
 
+}  // namespace
+
+namespace detail {
 std::string cache_key(const Dictionary& d, const simulate::Optics& o, const ContextTraining& t) {
   nlohmann::json cam = o.config().to_json();
   if (cam.contains("sensor")) cam["sensor"].erase("noise");  // imaging without noise: the noise is not an input
@@ -118,6 +123,10 @@ std::string cache_key(const Dictionary& d, const simulate::Optics& o, const Cont
   return h.hex_digest();
 }
 
+}  // namespace detail
+
+namespace {
+using detail::cache_key;
 std::string psi_key(const std::string& base, double psi) {
   std::ostringstream k;
   k.precision(17);
@@ -125,6 +134,9 @@ std::string psi_key(const std::string& base, double psi) {
   return sha256_hex(k.str());
 }
 
+}  // namespace
+
+namespace detail {
 std::optional<Eigen::MatrixXd> read_cached(const ContextTraining& t, const std::string& key, Eigen::Index rows, Eigen::Index cols) {
   if (t.cache_dir.empty()) return std::nullopt;
   const fs::path f = t.cache_dir / (key + ".npy");
@@ -154,7 +166,9 @@ void write_cached(const ContextTraining& t, const std::string& key, const Eigen:
     spdlog::debug("context-blur cache {}: not written ({})", t.cache_dir.string(), e.what());
   }
 }
-}  // namespace
+}  // namespace detail
+using detail::read_cached;
+using detail::write_cached;
 
 void clear_learned_atoms_memory_cache() {
   std::lock_guard<std::mutex> lock(cache_mu);

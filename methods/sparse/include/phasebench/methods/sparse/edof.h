@@ -23,7 +23,11 @@ struct EdofStats {
   std::vector<double> sub_usage;  // share of coefficients' energy per sub-dictionary (blind)
 };
 
+struct LearnedDecoder;  // decoder.h
+
 // `raw`: one channel, the mosaic in linear units [0, 1] with the dictionary's CFA starting at (0, 0).
-Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats = nullptr);
+// `decoder`: a learned decoder for blind coding with `dict` (decoder.h); null decodes with the sharp atoms.
+Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats = nullptr,
+                   const LearnedDecoder* decoder = nullptr);
 
 }  // namespace phasebench::sparse
