@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/json_fields.h"
 #include "phasebench/reports/plot.h"
@@ -20,6 +21,7 @@ std::vector<double> grid(double a, double b, double step) {
 }
 
 void reproduce_optics(const fs::path& out, const fs::path& cams) {
+  const FolderLock lock(out, "reproduce optics --out");
   fs::create_directories(out);
   nlohmann::json notes;
   auto cam = [&](const std::string& n) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/metrics/image_metrics.h"
@@ -67,6 +68,7 @@ nlohmann::json deviation_stats(const Image& img, float ref, const Rect& r, doubl
 }
 
 void reproduce_imaging(const fs::path& out, const std::string& camera) {
+  const FolderLock lock(out, "reproduce imaging --out");
   fs::create_directories(out);
   const CameraConfig cfg = load_camera(camera);
   const Optics optics(cfg);

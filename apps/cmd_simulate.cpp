@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli_common.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/sha256.h"
@@ -56,6 +57,7 @@ void register_simulate(CLI::App& app) {
                           {"raw.png", "raw.exr", "aif.exr", "coded_rgb.exr", "psi.exr", "labels.png", "depth.exr", "valid.png", "preview.png",
                            "meta.json"},
                           {a->rgb, a->depth, a->psi_map});
+      const FolderLock lock(a->out, "simulate --out");  // two captures in one folder would mix their files
       check_number("simulate --background-m", a->background_m, 1e-6, 1e300);
       const CameraConfig cfg = load_camera(a->camera);
       if (a->psi) check_number("simulate --psi", *a->psi, cfg.psi_min, cfg.psi_max);

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/error.h"
 #include "phasebench/methods/sparse/dictionary.h"
 #include "phasebench/simulate/dataset.h"
@@ -48,6 +49,7 @@ void register_sparse(CLI::App& app) {
           throw UsageError("sparse train --atoms " + std::to_string(a->atoms) + ": more than --trained-atoms " + std::to_string(a->trained_atoms));
         std::vector<fs::path> inputs(files.begin(), files.end());
         check_output_folder("sparse train", "--out", a->out, {"dictionary.npy", "dictionary.json"}, inputs);
+        const FolderLock lock(a->out, "sparse train --out");
         sparse::DictionaryTrainingOptions o;
         o.samples = a->samples;
         o.trained_atoms = a->trained_atoms;

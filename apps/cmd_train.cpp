@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "phasebench/core/folder_lock.h"
 #include "phasebench/core/plugin.h"
 #include "torch_plugin.h"
 
@@ -71,6 +72,7 @@ void register_train(CLI::App& app) {
     e->callback([a] {
       set_action([a] {
         check_output_folder("fcn evaluate", "--out", a->out, {}, {});
+        const FolderLock lock(a->out, "fcn evaluate --out");
         torch_command("fcn evaluate", {{"model", a->model}, {"images", a->images}, {"split", a->split}, {"out", a->out},
                                        {"shifts", a->shifts}, {"prior", a->prior}});
       });

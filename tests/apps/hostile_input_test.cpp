@@ -189,6 +189,12 @@ std::vector<Case> cases() {
       {"input-destroyed", "train --work checkpoint another training is writing",
        "train lista --spec " PHASEBENCH_SOURCE_DIR "/configs/lista/t4-psi8.json --out {D}/o/t4 --work {D}/work", 2,
        {"train lista --work", "t4-psi8", "in use by another phasebench process"}},
+      {"input-destroyed", "simulate --out another process is writing", "simulate --rgb {D}/rgb.png --psi 2 --out {D}/busy", 2,
+       {"simulate --out", "in use by another phasebench process"}},
+      {"input-destroyed", "sparse train --out another process is writing", "sparse train --images shared:natural --out {D}/busy", 2,
+       {"sparse train --out", "in use by another phasebench process"}},
+      {"input-destroyed", "reproduce --out another process is writing", "reproduce imaging --out {D}/busy", 2,
+       {"reproduce imaging --out", "in use by another phasebench process"}},
       {"input-destroyed", "dataset build --out is a file", "dataset build --spec {D}/spec.json --out {D}/a_file", 2, {"not a folder"}},
       // ---- silent wrong results
       {"silent-wrong", "metrics sRGB PNG vs linear EXR", "metrics --json --ref {D}/rgb.png --test {D}/lin.exr", 0, {"\"space\": \"srgb\""},
