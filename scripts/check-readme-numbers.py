@@ -249,6 +249,10 @@ def held_out(method, key="held_out_mean_psnr_db"):
 
 
 CHECKS = [
+    # OMP's dictionary size (reports/sparse-dictionary-size; issue 16).
+    (r"the shipped recipe \(256 trained, 192 kept\) scores\n([\d.]+) dB, 512 → 384 scores ([\d.]+) at 2× the time, and keeping every atom loses \(256 → 256: ([\d.]+), 512 → 512: ([\d.]+)\)",
+     [rep("sparse-dictionary-size", "heldout2-set", m) for m in ("omp-256-192", "omp-512-384", "omp-256-256", "omp-512-512")],
+     [0.005] * 4),
     # OMP's learned decoder (reports/sparse-decoder; issue 16).
     (r"\(held-out mean ([\d.]+) to ([\d.]+) dB against ([\d.]+)\) and gains at most\n([\d.]+) dB on the six it trained on; on the 16 Kodak images \(`configs/suites/omp-decoder-kodak.json`, ridge 1e-3\)\nit scores ([\d.]+) against ([\d.]+) dB under thesis-table2 and ([\d.]+) against ([\d.]+) on thesis-kowa",
      [held_out("dec-r0.001"), held_out("dec-r1.0"), held_out("omp"),
