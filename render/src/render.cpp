@@ -301,10 +301,14 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
     const auto finished = [&] {
       return fs::exists(dir / "meta.json") && fs::exists(dir / "spec.json") && json::parse(read_text_file(dir / "spec.json")) == spec;
     };
-    if (finished()) return ++rep.skipped, true;
+    const auto skip = [&] {
+      ++rep.skipped;
+      return true;
+    };
+    if (finished()) return skip();
     const auto lock = FolderLock::member(out, id, "render", if_busy);
     if (!lock) return false;
-    if (finished()) return ++rep.skipped, true;  // finished by another process since the first look
+    if (finished()) return skip();  // finished by another process since the first look
     fs::remove(dir / "meta.json");
     const json meta = render_scene(spec, dir, opt, &cam);
     spdlog::info("{}: {:.1f} s, {} Psi bins, clamped {:.1f} %", id, meta["render_seconds_total"].get<double>(),

@@ -90,15 +90,6 @@ ContextTraining context_from_dictionary(const Dictionary& sharp) {
   return t;
 }
 
-namespace {
-// Learned atoms are a pure function of (dictionary, camera optics, Psi, training set): kept in
-// memory for the process (the harness builds blind, told and depth dictionaries from the same
-// atoms) and on disk beside the dictionary for the next process.
-std::mutex cache_mu;
-std::map<std::string, Eigen::MatrixXd> cache;
-
-}  // namespace
-
 namespace detail {
 std::string cache_key(const Dictionary& d, const simulate::Optics& o, const ContextTraining& t) {
   nlohmann::json cam = o.config().to_json();
@@ -123,20 +114,6 @@ std::string cache_key(const Dictionary& d, const simulate::Optics& o, const Cont
   return h.hex_digest();
 }
 
-}  // namespace detail
-
-namespace {
-using detail::cache_key;
-std::string psi_key(const std::string& base, double psi) {
-  std::ostringstream k;
-  k.precision(17);
-  k << base << "|" << psi;
-  return sha256_hex(k.str());
-}
-
-}  // namespace
-
-namespace detail {
 std::optional<Eigen::MatrixXd> read_cached(const ContextTraining& t, const std::string& key, Eigen::Index rows, Eigen::Index cols) {
   if (t.cache_dir.empty()) return std::nullopt;
   const fs::path f = t.cache_dir / (key + ".npy");
@@ -167,6 +144,23 @@ void write_cached(const ContextTraining& t, const std::string& key, const Eigen:
   }
 }
 }  // namespace detail
+
+namespace {
+// Learned atoms are a pure function of (dictionary, camera optics, Psi, training set): kept in
+// memory for the process (the harness builds blind, told and depth dictionaries from the same
+// atoms) and on disk beside the dictionary for the next process.
+std::mutex cache_mu;
+std::map<std::string, Eigen::MatrixXd> cache;
+
+std::string psi_key(const std::string& base, double psi) {
+  std::ostringstream k;
+  k.precision(17);
+  k << base << "|" << psi;
+  return sha256_hex(k.str());
+}
+}  // namespace
+
+using detail::cache_key;
 using detail::read_cached;
 using detail::write_cached;
 
