@@ -14,9 +14,10 @@ void register_render(CLI::App& app) {
   struct A {
     std::string preset = "quick", out, shard = "0/1", camera = "thesis-kowa", blender = "blender", images;
     std::string view = "dataset";
-    int count = 4, samples = 0, guide_samples = -1;
+    int count = 4, samples = 0, guide_samples = -1, adaptive_min_samples = 0;
+    double adaptive_threshold = 0;
     long long render_seed = -1;
-    bool resume = false;
+    bool resume = false, keep_passes = false, light_passes = false, no_denoise = false;
     double timeout = 900;
   };
   auto a = std::make_shared<A>();
@@ -34,6 +35,13 @@ void register_render(CLI::App& app) {
   r->add_option("--render-seed", a->render_seed, "Cycles sampling seed: the same scenes with other render noise")->check(CLI::Range(0LL, 2147483646LL));
   r->add_option("--view", a->view, "dataset: a 40-degree render camera, the scene at real scale within the working range; "
                  "physical: the coded camera's own view")->capture_default_str()->check(CLI::IsMember({"dataset", "physical"}));
+  r->add_option("--adaptive-threshold", a->adaptive_threshold, "Cycles' adaptive sampling noise threshold (0: off; samples then the most a pixel gets)")
+      ->check(CLI::Range(0.0, 1.0));
+  r->add_option("--adaptive-min-samples", a->adaptive_min_samples, "With adaptive sampling: the fewest samples a pixel gets (0: automatic)")
+      ->check(CLI::Range(0, 65536));
+  r->add_flag("--no-denoise", a->no_denoise, "Keep the frame as Cycles rendered it (for a many-sample reference)");
+  r->add_flag("--light-passes", a->light_passes, "Render the colour split by light path and denoise each path apart");
+  r->add_flag("--keep-passes", a->keep_passes, "Keep Blender's raw passes in <scene>/passes/ (render-denoise reads them)");
   r->add_option("--blender", a->blender, "Blender executable")->capture_default_str();
   r->add_option("--timeout-s", a->timeout, "Per-scene Blender time limit")->capture_default_str();
   r->add_option("--images", a->images, "Folder of photographic textures (default: ../shared/data/natural, the GIMP patterns and MyPaint papers; evaluation-only folders are refused)");
@@ -52,12 +60,51 @@ void register_render(CLI::App& app) {
       o.guide_samples = a->guide_samples;
       o.render_seed = a->render_seed;
       o.physical_view = a->view == "physical";
+      o.keep_passes = a->keep_passes;
+      o.light_passes = a->light_passes;
+      o.denoise = !a->no_denoise;
+      o.adaptive_threshold = a->adaptive_threshold;
+      o.adaptive_min_samples = a->adaptive_min_samples;
       o.threads = globals().threads > 0 ? globals().threads : 2;
       if (!a->images.empty()) o.image_dir = a->images;
       const auto cam = simulate::load_camera(a->camera);
       const auto rep = render::render_set(a->preset, a->count, a->out, si, sn, a->resume, cam, o, globals().seed);
       print_json({{"out", a->out}, {"scenes", rep.scenes}, {"rendered", rep.rendered}, {"skipped", rep.skipped},
                   {"seconds", rep.seconds}});
+    });
+  });
+
+  // render-denoise: the same Cycles samples denoised again with other filter settings (the
+  // denoiser's parameters compared without rendering again; render --keep-passes keeps the input).
+  struct D {
+    std::string scene, out;
+    render::DenoiseOptions o;
+  };
+  auto dn = std::make_shared<D>();
+  auto* rd = app.add_subcommand("render-denoise", "Denoise a render kept with --keep-passes again with other filter settings");
+  rd->add_option("--scene", dn->scene, "Scene folder rendered with --keep-passes")->required()->check(CLI::ExistingDirectory);
+  rd->add_option("--out", dn->out, "Output scene folder (rgb.exr, depth.exr, albedo.exr, preview.png, meta.json)")->required();
+  rd->add_option("--diameter", dn->o.diameter_px, "Joint bilateral window (px)")->capture_default_str()->check(CLI::Range(1, 99));
+  rd->add_option("--sigma-space", dn->o.sigma_space_px, "Spatial sigma (px)")->capture_default_str()->check(CLI::Range(0.1, 100.0));
+  rd->add_option("--sigma-guide", dn->o.sigma_guide, "Guide sigma (normal components; log depth scaled by --depth-weight)")
+      ->capture_default_str()->check(CLI::Range(1e-4, 10.0));
+  rd->add_option("--depth-weight", dn->o.depth_weight, "Weight of log depth in the guide")->capture_default_str()->check(CLI::Range(0.0, 1000.0));
+  rd->add_option("--direct-diameter", dn->o.direct_diameter_px, "Light paths: window of the direct-light filter (px)")
+      ->capture_default_str()->check(CLI::Range(1, 99));
+  rd->add_option("--direct-sigma-space", dn->o.direct_sigma_space_px, "Light paths: spatial sigma of the direct-light filter (0: unfiltered)")
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  rd->add_option("--direct-sigma-guide", dn->o.direct_sigma_guide, "Light paths: guide sigma of the direct-light filter")
+      ->capture_default_str()->check(CLI::Range(1e-4, 10.0));
+  rd->add_flag("!--combined", dn->o.light_paths, "Denoise the combined colour even where light passes exist");
+  rd->add_option("--albedo-floor", dn->o.albedo_floor, "Albedo below which the illumination is not divided out")
+      ->capture_default_str()->check(CLI::Range(1e-6, 1.0));
+  rd->callback([dn] {
+    set_action([dn] {
+      namespace fs = std::filesystem;
+      const fs::path s = dn->scene;
+      check_output_folder("render-denoise", "--out", dn->out, {"rgb.exr", "depth.exr", "albedo.exr", "preview.png", "meta.json"},
+                          {s / "rgb.exr", s / "depth.exr", s / "albedo.exr", s / "meta.json", s / "preview.png"});
+      print_json(render::redenoise_scene(dn->scene, dn->out, dn->o));
     });
   });
 

@@ -65,6 +65,8 @@ extern "C" void phasebench_torch_command(const std::string& command, const json&
   } else if (command == "fcn prior") {
     const fs::path dir = a.at("model").get<std::string>(), images = a.at("images").get<std::string>();
     const std::string split = a.at("split").get<std::string>();
+    // It rewrites the model's model.json: not while a training or another prior writes that folder.
+    const FolderLock lock(dir, "fcn prior --model");
     const fcn::DepthModel m = fcn::load_model(dir);
     // The set must be one the model could have trained on: imaged through its optics.
     const nlohmann::json manifest = load_json_file((images / "manifest.json").string());

@@ -60,7 +60,7 @@ _adaptive = float(SPEC.get("adaptive_threshold", 0.0))
 scene.cycles.use_adaptive_sampling = _adaptive > 0
 if _adaptive > 0:
     scene.cycles.adaptive_threshold = _adaptive
-    scene.cycles.adaptive_min_samples = int(SPEC.get("adaptive_min_samples", 32))
+    scene.cycles.adaptive_min_samples = int(SPEC.get("adaptive_min_samples", 0))  # 0: Cycles chooses
 # Without a denoiser, noise is the price of samples. These cut its worst part (fireflies from
 # indirect and glossy paths) at a small bias: clamp indirect contributions, blur glossy, no caustics.
 scene.cycles.sample_clamp_indirect = float(SPEC.get("clamp_indirect", 1.0))
@@ -222,6 +222,9 @@ def render(samples, filter_width, outputs, guides=False):
     vl = scene.view_layers[0]
     vl.use_pass_z = any(sock == "Depth" for _f, sock in outputs)
     vl.cycles.denoising_store_passes = any(sock.startswith("Denoising") for _f, sock in outputs)
+    socks = {sock for _f, sock in outputs}
+    for flag, sock in LIGHT_PASS_FLAGS:
+        setattr(vl, flag, sock in socks)
     saved = (scene.cycles.max_bounces, bg.inputs["Strength"].default_value, [o.hide_render for o in LIGHTS])
     if guides:
         scene.cycles.max_bounces = 0
@@ -256,11 +259,17 @@ def render(samples, filter_width, outputs, guides=False):
 
 LIGHTS = [o for o in scene.objects if o.type == "LIGHT"]
 GUIDES = [("albedo_render", "Denoising Albedo"), ("normal_render", "Denoising Normal")]
+# The colour render split by light path (spec "light_passes"): the denoiser smooths the indirect
+# light, which is noisy and smooth, apart from the direct light, which carries shadows and bump shading.
+LIGHT_PASS_FLAGS = [("use_pass_diffuse_direct", "DiffDir"), ("use_pass_diffuse_indirect", "DiffInd"),
+                    ("use_pass_diffuse_color", "DiffCol"), ("use_pass_glossy_direct", "GlossDir"),
+                    ("use_pass_glossy_indirect", "GlossInd"), ("use_pass_glossy_color", "GlossCol")]
+LIGHT_PASSES = [(sock.lower() + "_render", sock) for _flag, sock in LIGHT_PASS_FLAGS] if SPEC.get("light_passes", False) else []
 SAMPLES = int(SPEC.get("samples", 32))
 GUIDE_SAMPLES = int(SPEC.get("guide_samples", 0))  # 0: the guides come from the colour render itself
 FILTER = float(SPEC.get("filter_width_px", 1.5))
 t1 = time.time()
-render(SAMPLES, FILTER, [("rgb_render", "Image")] + ([] if GUIDE_SAMPLES else GUIDES))
+render(SAMPLES, FILTER, [("rgb_render", "Image")] + ([] if GUIDE_SAMPLES else GUIDES) + LIGHT_PASSES)
 T_RGB = time.time() - t1
 t3 = time.time()
 if GUIDE_SAMPLES:

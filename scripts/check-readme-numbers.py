@@ -184,9 +184,13 @@ def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
 
+def denoise_sweep(row, field):
+    return lambda: load("reports/render/denoise/results.json")["settings"][row][field]["all"]
+
+
 def render_noise(key, region=None):
     def f():
-        v = load("reports/render/tauagent24/noise.json")[key]
+        v = load("reports/render/noise/noise.json")[key]
         return v if region is None else v[region]
     return f
 
@@ -394,11 +398,20 @@ CHECKS = [
      [render_set("seconds_total_mean"), render_set("seconds_total_min"), render_set("seconds_total_max")], [0.05] * 3),
     (r"is \*\*([\d.]+) % on average\*\* \(median [\d.]+ %, max ([\d.]+) %",
      [lambda: 100 * render_set("textureless_fraction_mean")(), lambda: 100 * render_set("textureless_fraction_max")()], [0.05] * 2),
-    (r"second Cycles seed,\s+([\d.]+) DN over all pixels \(([\d.]+) on textured areas, ([\d.]+) on flat ones, ([\d.]+) on object edges\)",
-     [render_noise("tauagent_vs_second_seed_mean", r) for r in ("all", "textured", "flat", "edges")], [0.05] * 4),
-    (r"reference of the same specs: ([\d.]+) DN per render \(edges\s+([\d.]+)\), bias (-?[\d.]+) DN",
+    (r"tauagent frames against a second seed \*\*([\d.]+) DN\*\* over all\npixels \(([\d.]+) on textured areas, ([\d.]+) on flat ones, ([\d.]+) on object edges",
+     [render_noise("tauagent_vs_second_seed_mean", r) for r in ("all", "textured", "flat", "edges")], [0.005] * 4),
+    (r"quick scenes ([\d.]+) DN per render \(edges ([\d.]+)\), systematic error ([\d.]+) DN, total error ([\d.]+) DN against\nthe reference, bias (-?[\d.]+) DN, texture power kept ([\d.]+) / ([\d.]+) / ([\d.]+)",
      [render_noise("quick_vs_second_seed_and_1024_sample_reference_mean", "all"),
-      render_noise("quick_vs_second_seed_and_1024_sample_reference_mean", "edges"), render_noise("bias_dn_mean")], [0.05] * 3),
+      render_noise("quick_vs_second_seed_and_1024_sample_reference_mean", "edges"), render_noise("systematic_rms_dn_mean", "all"),
+      render_noise("error_rms_dn_mean", "all"), render_noise("bias_dn_mean")] +
+     [(lambda b: lambda: load("reports/render/noise/noise.json")["texture_power_ratio_mean"][b])(b) for b in range(3)], [0.005] * 8),
+    # The denoiser sweep (scripts/render-denoise-sweep.py -> reports/render/denoise/results.json).
+    (r"\| \*\*shipped: 11 px, σ 3 px, guide 0.12, depth weight 20\*\* \| ([\d.]+) \| ([\d.]+) \| \*\*([\d.]+)\*\* \|",
+     [denoise_sweep(0, "noise_dn"), denoise_sweep(0, "systematic_rms_dn"), denoise_sweep(0, "error_rms_dn")], [0.005] * 3),
+    (r"\| until 2026-12-18: 19 px, σ 6 px, guide 0.12, depth weight 5 \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [denoise_sweep(1, "noise_dn"), denoise_sweep(1, "systematic_rms_dn"), denoise_sweep(1, "error_rms_dn")], [0.005] * 3),
+    (r"\| none \(the raw frame\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [denoise_sweep(2, "noise_dn"), denoise_sweep(2, "systematic_rms_dn"), denoise_sweep(2, "error_rms_dn")], [0.005] * 3),
     # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).
     (r"`phasebench --version` 0\.54–0\.75 s\n→ ([\d.]+) s \(`simulate --help` ([\d.]+) s\)",
      [startup("version"), startup("simulate_help")], [0.015, 0.015]),

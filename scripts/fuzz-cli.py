@@ -75,6 +75,8 @@ def main():
             ["metrics", "--ref", aif, "--test", aif, "--data-range", v],
             ["render", "--count", v, "--out", f"{o}/rend"], ["render", "--count", "1", "--timeout-s", v, "--out", f"{o}/rend"],
             ["render", "--count", "1", "--samples", v, "--out", f"{o}/rend"],
+            ["render", "--count", "1", "--adaptive-threshold", v, "--out", f"{o}/rend"],
+            ["render-denoise", "--scene", D, "--out", f"{o}/rd", "--sigma-space", v],
             ["fcn", "evaluate", "--images", f"{D}/no_such_set", "--out", f"{o}/fe", "--shifts", v],
             ["fcn", "evaluate", "--images", f"{D}/no_such_set", "--out", f"{o}/fe", "--prior", v],
             ["depth", "--method", "fcn", "--raw", raw, "--out", f"{o}/p.exr", "--prior", v],
@@ -101,6 +103,7 @@ def main():
             ["refocus", "--rgb", p, "--depth", depth, "--out", f"{o}/f.exr"], ["refocus", "--rgb", aif, "--depth", p, "--out", f"{o}/f.exr"],
             ["pointcloud", "--rgb", aif, "--depth", p, "--out", f"{o}/c.ply"],
             ["--config", p, "camera"], ["render-check", "--a", p, "--b", p],
+            ["render-denoise", "--scene", p, "--out", f"{o}/rd"],
         ]
     seen, failed, exit1 = set(), [], []
     for i, a in enumerate(cases):

@@ -182,6 +182,14 @@ MUTANTS = [
     ("bootstrap-interval-of-the-median", "benchmark/harness/src/leaderboard.cpp",
      '{"ci95", {ci.lo, ci.hi}}', '{"ci95", {median(f), ci.hi}}',
      "phasebench_bench", [("bench_test", "Scoring.*")]),
+    # The render-check measure that exposed the old denoiser's smoothing: with a or b alone the
+    # "systematic" error would be the whole error, noise included.
+    ("render-systematic-error-from-one-seed", "render/src/postprocess.cpp",
+     "          acc->cross += bias * bias_b;", "          acc->cross += bias * bias;",
+     "phasebench_render", [("render_postprocess_test", "RenderPost.CompareRenders*")]),
+    ("light-path-rest-dropped", "render/src/postprocess.cpp",
+     "+ gc * rg[3 * x + c] + rest;", "+ gc * rg[3 * x + c];",
+     "phasebench_render", [("render_postprocess_test", "RenderPost.LightPath*")]),
 ]
 
 

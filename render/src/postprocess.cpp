@@ -95,6 +95,39 @@ Exposure auto_expose(Image& rgb, double target, double percentile) {
   return e;
 }
 
+namespace {
+// The guide of the joint bilateral filter: normal x, y and weighted log depth, so that smoothing
+// stops at creases and object edges.
+cv::Mat guide_mat(const Image& normal, const Image& depth, double depth_weight) {
+  Image guide(normal.width, normal.height, 3);
+  for (std::size_t i = 0; i < guide.plane_size(); ++i) {
+    guide.plane(0)[i] = normal.plane(0)[i];
+    guide.plane(1)[i] = normal.plane(1)[i];
+    guide.plane(2)[i] = float(depth_weight * std::log(std::clamp(depth.plane(0)[i], 1e-3f, kBackground)));
+  }
+  return to_mat(guide, 0, 3);
+}
+
+// OpenCV's joint bilateral filter of a 3-channel image, from a plugin (its library's dependencies
+// would slow every command's start). Returns interleaved float RGB.
+cv::Mat joint_bilateral(const Image& src_img, const cv::Mat& g, int diameter, double sigma_guide, double sigma_space) {
+  const cv::Mat src = to_mat(src_img, 0, 3);
+  cv::Mat dst(src_img.height, src_img.width, CV_32FC3);
+  const auto filter = reinterpret_cast<JointBilateralFn>(plugin_symbol(kDenoisePlugin, kJointBilateralSymbol));
+  const JointBilateralCall call{g.ptr<float>(), src.ptr<float>(), dst.ptr<float>(), src_img.width, src_img.height,
+                                diameter, sigma_guide, sigma_space};
+  char error[512] = {};
+  if (filter(&call, error, int(sizeof error)) != 0) throw Error(std::string("denoise: joint bilateral filter: ") + error);
+  return dst;
+}
+
+void check_same_size(const Image& rgb, std::initializer_list<const Image*> others, const char* what) {
+  if (rgb.channels != 3) throw Error(std::string(what) + ": rgb must have 3 channels");
+  for (const Image* o : others)
+    if (o->width != rgb.width || o->height != rgb.height || o->channels < 1) throw Error(std::string(what) + ": passes of different sizes");
+}
+}  // namespace
+
 Image denoise_with_guides(const Image& rgb, const Image& albedo, const Image& normal, const Image& depth,
                           const DenoiseOptions& opt) {
   if (rgb.channels != 3 || albedo.channels != 3 || normal.channels != 3 || depth.channels < 1 ||
@@ -103,26 +136,44 @@ Image denoise_with_guides(const Image& rgb, const Image& albedo, const Image& no
     throw Error("denoise_with_guides: rgb, albedo and normal must be 3-channel images of one size, depth of the same size");
   const int w = rgb.width, h = rgb.height;
   const std::size_t n = rgb.plane_size();
-  Image illum(w, h, 3), guide(w, h, 3);
-  for (std::size_t i = 0; i < n; ++i) {
+  Image illum(w, h, 3);
+  for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) illum.plane(c)[i] = rgb.plane(c)[i] / std::max(albedo.plane(c)[i], float(opt.albedo_floor));
-    guide.plane(0)[i] = normal.plane(0)[i];
-    guide.plane(1)[i] = normal.plane(1)[i];
-    guide.plane(2)[i] = float(opt.depth_weight * std::log(std::clamp(depth.plane(0)[i], 1e-3f, kBackground)));
-  }
-  const cv::Mat src = to_mat(illum, 0, 3), g = to_mat(guide, 0, 3);
-  cv::Mat dst(h, w, CV_32FC3);
-  // OpenCV's joint bilateral filter, from a plugin (its library's dependencies would slow every command's start).
-  const auto filter = reinterpret_cast<JointBilateralFn>(plugin_symbol(kDenoisePlugin, kJointBilateralSymbol));
-  const JointBilateralCall call{g.ptr<float>(), src.ptr<float>(), dst.ptr<float>(), w, h, opt.diameter_px, opt.sigma_guide, opt.sigma_space_px};
-  char error[512] = {};
-  if (filter(&call, error, int(sizeof error)) != 0) throw Error(std::string("denoise_with_guides: joint bilateral filter: ") + error);
+  const cv::Mat dst = joint_bilateral(illum, guide_mat(normal, depth, opt.depth_weight), opt.diameter_px, opt.sigma_guide, opt.sigma_space_px);
   Image out(w, h, rgb.channel_names);
   for (int y = 0; y < h; ++y) {
     const float* row = dst.ptr<float>(y);
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c)
         out.at(x, y, c) = std::max(0.0f, row[3 * x + c]) * std::max(albedo.at(x, y, c), float(opt.albedo_floor));
+  }
+  return out;
+}
+
+Image denoise_light_paths(const Image& rgb, const LightPasses& lp, const Image& normal, const Image& depth, const DenoiseOptions& opt) {
+  check_same_size(rgb, {&lp.diffuse_direct, &lp.diffuse_indirect, &lp.diffuse_color, &lp.glossy_direct, &lp.glossy_indirect,
+                        &lp.glossy_color, &normal, &depth}, "denoise_light_paths");
+  const int w = rgb.width, h = rgb.height;
+  const cv::Mat g = guide_mat(normal, depth, opt.depth_weight);
+  // Each light is filtered as light (no surface colour in it): the texture stays in the colours.
+  Image glossy(w, h, 3);
+  for (std::size_t i = 0; i < glossy.data.size(); ++i) glossy.data[i] = lp.glossy_direct.data[i] + lp.glossy_indirect.data[i];
+  const cv::Mat ind = joint_bilateral(lp.diffuse_indirect, g, opt.diameter_px, opt.sigma_guide, opt.sigma_space_px);
+  const cv::Mat glo = joint_bilateral(glossy, g, opt.diameter_px, opt.sigma_guide, opt.sigma_space_px);
+  const bool filter_direct = opt.direct_sigma_space_px > 0;
+  const cv::Mat dir = filter_direct ? joint_bilateral(lp.diffuse_direct, g, opt.direct_diameter_px, opt.direct_sigma_guide, opt.direct_sigma_space_px)
+                                    : to_mat(lp.diffuse_direct, 0, 3);
+  Image out(w, h, rgb.channel_names);
+  for (int y = 0; y < h; ++y) {
+    const float *ri = ind.ptr<float>(y), *rg = glo.ptr<float>(y), *rd = dir.ptr<float>(y);
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float dc = lp.diffuse_color.at(x, y, c), gc = lp.glossy_color.at(x, y, c);
+        // What the six passes do not hold (emission, the world seen directly, transmission) stays as rendered.
+        const float rest = rgb.at(x, y, c) - dc * (lp.diffuse_direct.at(x, y, c) + lp.diffuse_indirect.at(x, y, c)) - gc * glossy.at(x, y, c);
+        const float v = dc * (rd[3 * x + c] + ri[3 * x + c]) + gc * rg[3 * x + c] + rest;
+        out.at(x, y, c) = std::max(0.0f, v);
+      }
   }
   return out;
 }
@@ -169,7 +220,7 @@ nlohmann::json compare_renders(const Image& a, const Image& b, const Image& dept
   const cv::Mat edges = depth_edges(depth);
   const cv::Mat texture = local_std(luma_mat(albedo ? *albedo : reference ? *reference : a), 7);
   struct Acc {
-    double s = 0, s2 = 0, bias = 0;
+    double s = 0, s2 = 0, bias = 0, err2 = 0, cross = 0;
     std::size_t n = 0;
   } all, edge, textured, flat;
   for (int y = 0; y < a.height; ++y)
@@ -178,10 +229,13 @@ nlohmann::json compare_renders(const Image& a, const Image& b, const Image& dept
       for (int c = 0; c < a.channels; ++c) {
         const double d = 255.0 * (a.at(x, y, c) - b.at(x, y, c));
         const double bias = reference ? 255.0 * (a.at(x, y, c) - reference->at(x, y, c)) : 0.0;
+        const double bias_b = reference ? 255.0 * (b.at(x, y, c) - reference->at(x, y, c)) : 0.0;
         for (Acc* acc : {&all, is_edge ? &edge : is_tex ? &textured : &flat}) {
           acc->s += d;
           acc->s2 += d * d;
           acc->bias += bias;
+          acc->err2 += bias * bias;
+          acc->cross += bias * bias_b;
           ++acc->n;
         }
       }
@@ -191,7 +245,14 @@ nlohmann::json compare_renders(const Image& a, const Image& b, const Image& dept
     if (acc.n > 1) {
       const double m = acc.s / double(acc.n), var = acc.s2 / double(acc.n) - m * m;
       j["noise_dn"] = std::sqrt(std::max(var, 0.0) / 2.0);
-      if (reference) j["bias_dn"] = acc.bias / double(acc.n);
+      if (reference) {
+        j["bias_dn"] = acc.bias / double(acc.n);
+        // Error against the reference, and its part that both seeds share: E[(a - ref)(b - ref)]
+        // holds no render noise (independent between seeds), only what the denoiser changed in
+        // every render alike (shading smoothed away, a halo at an edge): local bias, not its mean.
+        j["error_rms_dn"] = std::sqrt(acc.err2 / double(acc.n));
+        j["systematic_rms_dn"] = std::sqrt(std::max(acc.cross / double(acc.n), 0.0));
+      }
     }
     return j;
   };

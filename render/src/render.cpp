@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
@@ -67,6 +68,27 @@ void check_spec(const json& s) {
     throw UsageError("scene spec.samples: an integer >= 1");
   if (s.contains("guide_samples") && (!s["guide_samples"].is_number_integer() || s["guide_samples"].get<int>() < 0))
     throw UsageError("scene spec.guide_samples: an integer >= 0");
+  if (s.contains("adaptive_threshold") && (!s["adaptive_threshold"].is_number() || !(s["adaptive_threshold"].get<double>() >= 0) ||
+                                           s["adaptive_threshold"].get<double>() > 1))
+    throw UsageError("scene spec.adaptive_threshold: a number in [0, 1] (0: off)");
+  if (s.contains("denoise_filter")) {
+    const json& d = s["denoise_filter"];
+    if (!d.is_object()) throw UsageError("scene spec.denoise_filter: an object (diameter_px, sigma_space_px, sigma_guide, depth_weight)");
+    for (const auto& [k, v] : d.items()) {
+      const std::string field = "scene spec.denoise_filter." + k;
+      if (k == "diameter_px") {
+        if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 99) throw UsageError(field + ": an integer in [1, 99]");
+      } else if (k == "sigma_space_px" || k == "sigma_guide" || k == "depth_weight") {
+        if (!v.is_number() || !(v.get<double>() >= 0) || v.get<double>() > 1000 || (k != "depth_weight" && v.get<double>() <= 0))
+          throw UsageError(field + (k == "depth_weight" ? ": a number in [0, 1000]" : ": a number in (0, 1000]"));
+      } else {
+        throw UsageError(field + ": unknown key (diameter_px, sigma_space_px, sigma_guide, depth_weight)");
+      }
+    }
+  }
+  if (s.contains("light_passes") && !s["light_passes"].is_boolean()) throw UsageError("scene spec.light_passes: true or false");
+  if (s.contains("adaptive_min_samples") && (!s["adaptive_min_samples"].is_number_integer() || s["adaptive_min_samples"].get<int>() < 0))
+    throw UsageError("scene spec.adaptive_min_samples: an integer >= 0");
   for (const char* k : {"focal_length_mm", "sensor_width_mm"})
     if (!s["camera"].contains(k) || !s["camera"][k].is_number() || s["camera"][k].get<double>() <= 0)
       throw UsageError(std::string("scene spec.camera.") + k + ": a positive number");
@@ -119,7 +141,7 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
   json spec = {{"family", index % 2 == 0 ? "indoor" : "outdoor"},
           {"view", fov_deg > 0 ? "dataset" : "physical"},
           {"exposure", "auto"},
-          {"denoise", true},
+          {"denoise", opt.denoise},
           {"texture_dirs", textures},
           {"seed", s % 2147483647},
           {"width", p.width},
@@ -137,7 +159,93 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
           {"near_m", 0.9 * optics.near_limit_m()},
           {"far_m", std::isfinite(far) ? 1.2 * far : 4.0}};
   if (opt.render_seed >= 0) spec["render_seed"] = opt.render_seed % 2147483647;
+  // The filter is part of the spec, so a set rendered with other settings is not taken as finished.
+  if (opt.denoise) {
+    const DenoiseOptions d;
+    spec["denoise_filter"] = {{"diameter_px", d.diameter_px}, {"sigma_space_px", d.sigma_space_px}, {"sigma_guide", d.sigma_guide},
+                              {"depth_weight", d.depth_weight}};
+  }
+  if (opt.light_passes) spec["light_passes"] = true;
+  if (opt.adaptive_threshold > 0) {
+    spec["adaptive_threshold"] = opt.adaptive_threshold;
+    spec["adaptive_min_samples"] = opt.adaptive_min_samples;
+  }
   return spec;
+}
+
+DenoiseOptions denoise_options_of(const json& spec) {
+  DenoiseOptions d;
+  if (!spec.contains("denoise_filter")) return d;
+  const json& f = spec["denoise_filter"];
+  d.diameter_px = f.value("diameter_px", d.diameter_px);
+  d.sigma_space_px = f.value("sigma_space_px", d.sigma_space_px);
+  d.sigma_guide = f.value("sigma_guide", d.sigma_guide);
+  d.depth_weight = f.value("depth_weight", d.depth_weight);
+  return d;
+}
+
+std::optional<LightPasses> read_light_passes(const fs::path& dir) {
+  const char* names[] = {"diffdir_render.exr", "diffind_render.exr", "diffcol_render.exr",
+                         "glossdir_render.exr", "glossind_render.exr", "glosscol_render.exr"};
+  for (const char* n : names)
+    if (!fs::exists(dir / n)) return std::nullopt;
+  auto rd = [&](int i) { return read_image(dir / names[i], ReadOptions{{"R", "G", "B"}}); };
+  return LightPasses{rd(0), rd(1), rd(2), rd(3), rd(4), rd(5)};
+}
+
+json postprocess_render(Image& rgb, const Image* albedo, const Image* normal, const LightPasses* light, const Image& z,
+                        const json& spec, const DenoiseOptions& denoise) {
+  const auto tp = std::chrono::steady_clock::now();
+  json post = {{"denoised", false}};
+  if (albedo && normal) {
+    if (spec.value("denoise", false)) {
+      const bool by_path = light && denoise.light_paths;
+      rgb = by_path ? denoise_light_paths(rgb, *light, *normal, z, denoise) : denoise_with_guides(rgb, *albedo, *normal, z, denoise);
+      post["denoised"] = true;
+      post["denoiser"] = by_path ? "light paths" : "combined";
+      post["denoise_filter"] = {{"diameter_px", denoise.diameter_px}, {"sigma_space_px", denoise.sigma_space_px},
+                                {"sigma_guide", denoise.sigma_guide}, {"depth_weight", denoise.depth_weight}};
+    }
+    post["textureless_fraction"] = textureless_fraction(*albedo, z);
+    post["textureless_rule"] = "albedo luma std < 0.004 over 15x15 px, share of pixels with depth < 1e9";
+  }
+  const Exposure ex = spec.value("exposure", "none") == "auto" ? auto_expose(rgb) : exposure_stats(rgb);
+  post["exposure_scale"] = ex.scale;
+  post["clipped_fraction"] = ex.clipped_fraction;
+  post["black_fraction"] = ex.black_fraction;
+  post["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
+  return post;
+}
+
+json redenoise_scene(const fs::path& scene, const fs::path& out, const DenoiseOptions& denoise) {
+  const fs::path passes = scene / "passes";
+  for (const char* f : {"rgb_render.exr", "albedo_render.exr", "normal_render.exr"})
+    if (!fs::exists(passes / f))
+      throw UsageError("--scene: " + (passes / f).string() + " missing (render the set with --keep-passes)");
+  if (!fs::exists(scene / "meta.json") || !fs::exists(scene / "depth.exr")) throw UsageError("--scene: " + scene.string() + " is not a finished render");
+  if (fs::weakly_canonical(scene) == fs::weakly_canonical(out)) throw UsageError("--out: must differ from --scene (the render is kept)");
+  json meta = json::parse(read_text_file(scene / "meta.json"));
+  Image rgb = read_image(passes / "rgb_render.exr", ReadOptions{{"R", "G", "B"}});
+  for (float& v : rgb.data) v = std::max(v, 0.0f);
+  const Image albedo = read_image(passes / "albedo_render.exr", ReadOptions{{"R", "G", "B"}});
+  const Image normal = read_image(passes / "normal_render.exr", ReadOptions{{"R", "G", "B"}});
+  const Image z = read_image(scene / "depth.exr", ReadOptions{{"Z"}});
+  const auto light = read_light_passes(passes);
+  json post = postprocess_render(rgb, &albedo, &normal, light ? &*light : nullptr, z, meta["spec"], denoise);
+  post["denoise_options"] = {{"diameter_px", denoise.diameter_px}, {"sigma_space_px", denoise.sigma_space_px},
+                             {"sigma_guide", denoise.sigma_guide}, {"depth_weight", denoise.depth_weight},
+                             {"albedo_floor", denoise.albedo_floor}, {"light_paths", denoise.light_paths},
+                             {"direct_diameter_px", denoise.direct_diameter_px}, {"direct_sigma_space_px", denoise.direct_sigma_space_px},
+                             {"direct_sigma_guide", denoise.direct_sigma_guide}};
+  fs::create_directories(out);
+  write_image(out / "rgb.exr", rgb);
+  fs::copy_file(scene / "depth.exr", out / "depth.exr", fs::copy_options::overwrite_existing);
+  if (fs::exists(scene / "albedo.exr")) fs::copy_file(scene / "albedo.exr", out / "albedo.exr", fs::copy_options::overwrite_existing);
+  write_image(out / "preview.png", linear_to_srgb(rgb));
+  meta["post"] = post;
+  meta["redenoised_from"] = scene.string();
+  write_text_atomic(out / "meta.json", meta.dump(1) + "\n");
+  return post;
 }
 
 json render_scene(const json& spec, const fs::path& dir, const RenderOptions& opt, const simulate::CameraConfig* camera) {
@@ -200,28 +308,23 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
   }
   // Post-processing with the render's own guides: denoise, expose, measure the texture.
   json post = {{"denoised", false}};
-  const auto tp = std::chrono::steady_clock::now();
   if (fs::exists(work / "albedo_render.exr") && fs::exists(work / "normal_render.exr")) {
     const Image albedo = read_image(work / "albedo_render.exr", ReadOptions{{"R", "G", "B"}});
     const Image normal = read_image(work / "normal_render.exr", ReadOptions{{"R", "G", "B"}});
-    if (spec.value("denoise", false)) {
-      rgb = denoise_with_guides(rgb, albedo, normal, z);
-      post["denoised"] = true;
-    }
-    post["textureless_fraction"] = textureless_fraction(albedo, z);
-    post["textureless_rule"] = "albedo luma std < 0.004 over 15x15 px, share of pixels with depth < 1e9";
+    const auto light = read_light_passes(work);
+    post = postprocess_render(rgb, &albedo, &normal, light ? &*light : nullptr, z, spec, denoise_options_of(spec));
     write_image(dir / "albedo.exr", albedo, WriteOptions{PixelType::Half});
+  } else {
+    post = postprocess_render(rgb, nullptr, nullptr, nullptr, z, spec, DenoiseOptions{});
   }
-  const Exposure ex = spec.value("exposure", "none") == "auto" ? auto_expose(rgb) : exposure_stats(rgb);
-  post["exposure_scale"] = ex.scale;
-  post["clipped_fraction"] = ex.clipped_fraction;
-  post["black_fraction"] = ex.black_fraction;
-  post["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - tp).count();
   write_image(dir / "rgb.exr", rgb);
   write_image(dir / "depth.exr", z);
   write_image(dir / "preview.png", linear_to_srgb(rgb));
   const json info = json::parse(read_text_file(work / "scene_info.json"));
-  fs::remove_all(work);
+  // The raw passes stay with --keep-passes, so the frame can be denoised again (render-denoise).
+  fs::remove_all(dir / "passes");
+  if (opt.keep_passes) fs::rename(work, dir / "passes");
+  else fs::remove_all(work);
   const double f_mm = spec["camera"]["focal_length_mm"], sw_mm = spec["camera"]["sensor_width_mm"];
   const int w = spec["width"], h = spec["height"];
   json meta = {{"schema", "phasebench.render/1"},

@@ -195,6 +195,8 @@ std::vector<Case> cases() {
        {"sparse train --out", "in use by another phasebench process"}},
       {"input-destroyed", "reproduce --out another process is writing", "reproduce imaging --out {D}/busy", 2,
        {"reproduce imaging --out", "in use by another phasebench process"}},
+      {"input-destroyed", "fcn prior on a model folder another process is writing", "fcn prior --model {D}/busy --images {D}/busy", 2,
+       {"fcn prior --model", "in use by another phasebench process"}},
       {"input-destroyed", "dataset build --out is a file", "dataset build --spec {D}/spec.json --out {D}/a_file", 2, {"not a folder"}},
       // ---- silent wrong results
       {"silent-wrong", "metrics sRGB PNG vs linear EXR", "metrics --json --ref {D}/rgb.png --test {D}/lin.exr", 0, {"\"space\": \"srgb\""},
@@ -251,6 +253,7 @@ std::vector<Case> cases() {
       {"unclear-error", "dataset verify missing path", "dataset verify {D}/no-such-set", 2, {"not a folder"}},
       {"unclear-error", "refocus layers 0", "refocus --rgb {D}/lin.exr --depth {D}/depth.exr --layers 0 --out {D}/o/f.exr", 2, {"--layers"}},
       {"unclear-error", "render timeout -1", "render --count 1 --timeout-s -1 --out {D}/o/render", 2, {"--timeout-s"}},
+      {"unclear-error", "render-denoise without kept passes", "render-denoise --scene {D} --out {D}/o/rd", 2, {"--keep-passes"}},
       {"unclear-error", "sparse train on Kodak", "sparse train --images shared:kodak --out {D}/o/dict", 2, {"Kodak"}},
       {"unclear-error", "an image given as a camera", "camera --camera {D}/rgb.png", 2, {"binary"}},
       {"unclear-error", "an image given as a suite", "bench --suite {D}/rgb.png --out {D}/o/b", 2, {"binary"}},

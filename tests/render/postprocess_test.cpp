@@ -82,6 +82,45 @@ TEST(RenderPost, DenoiserRemovesNoiseAndKeepsTextureAndEdges) {
   EXPECT_LT(rms(same, s.clean), 0.004);
 }
 
+TEST(RenderPost, LightPathDenoiserSmoothsTheIndirectLightAndKeepsTheDirect) {
+  // A frame built from its passes: a textured diffuse colour, direct light with a sharp shadow
+  // edge (noise-free), noisy indirect light, a glossy term, and an emissive patch in no pass.
+  const int w = 96, h = 48;
+  LightPasses lp{Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 3)};
+  Image normal(w, h, 3), depth(w, h, 1), rgb(w, h, 3), clean(w, h, 3);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n(0.0f, 0.1f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      normal.at(x, y, 2) = 1.0f;
+      depth.at(x, y) = 1.0f;
+      for (int c = 0; c < 3; ++c) {
+        const float col = ((x / 3 + y / 3) % 2) ? 0.7f : 0.3f, ind = 0.3f, dir = x < w / 2 ? 1.0f : 0.2f;
+        const float emit = (x > 80 && y < 8) ? 0.5f : 0.0f;
+        lp.diffuse_color.at(x, y, c) = col;
+        lp.diffuse_direct.at(x, y, c) = dir;
+        lp.diffuse_indirect.at(x, y, c) = ind + n(rng);
+        lp.glossy_color.at(x, y, c) = 0.1f;
+        lp.glossy_direct.at(x, y, c) = 0.2f;
+        clean.at(x, y, c) = col * (dir + ind) + 0.1f * 0.2f + emit;
+        rgb.at(x, y, c) = col * (dir + lp.diffuse_indirect.at(x, y, c)) + 0.1f * 0.2f + emit;
+      }
+    }
+  DenoiseOptions keep_direct;
+  keep_direct.direct_sigma_space_px = 0;
+  const Image out = denoise_light_paths(rgb, lp, normal, depth, keep_direct);
+  const double before = rms(rgb, clean), after = rms(out, clean);
+  EXPECT_LT(after, before / 3) << before << " -> " << after;
+  // The shadow edge and the emissive patch (in no pass) come through: columns at the edge are as good as the rest.
+  EXPECT_LT(rms(out, clean, w / 2 - 2, w / 2 + 2), 2.0 * after + 0.005);
+  EXPECT_LT(rms(out, clean, 81, w), 2.0 * after + 0.005);
+  // Unfiltered, the passes put the frame back together exactly (what they do not hold is added back).
+  DenoiseOptions none = keep_direct;
+  none.diameter_px = 1;
+  none.sigma_space_px = 0.1;
+  EXPECT_LT(rms(denoise_light_paths(rgb, lp, normal, depth, none), rgb), 1e-6);
+}
+
 TEST(RenderPost, TexturelessFractionOnFlatAndTexturedAlbedo) {
   const Synthetic s = synthetic(64, 64, 4, 0.0f, 1);
   EXPECT_EQ(textureless_fraction(s.albedo, s.depth), 0.0);
@@ -108,9 +147,28 @@ TEST(RenderPost, CompareRendersMeasuresKnownNoiseAndBias) {
   const auto j = compare_renders(a.noisy, b.noisy, s.depth, &s.clean, &s.albedo);
   EXPECT_NEAR(j["all"]["noise_dn"].get<double>(), 4.0, 0.15);
   EXPECT_NEAR(j["all"]["bias_dn"].get<double>(), 0.0, 0.1);
+  EXPECT_NEAR(j["all"]["error_rms_dn"].get<double>(), 4.0, 0.15);
+  EXPECT_LT(j["all"]["systematic_rms_dn"].get<double>(), 0.5);  // pure noise: nothing shared by both seeds
   EXPECT_GT(j["edges"]["pixels"].get<int>(), 0);
   for (const auto& band : j["texture_power"])  // the noise cancels in the cross-power: the texture is all there
     EXPECT_NEAR(band["texture_power_ratio"].get<double>(), 1.0, 0.1) << band.dump();
+}
+
+TEST(RenderPost, CompareRendersSeparatesALocalBiasFromNoise) {
+  // Both renders carry the same zero-mean pattern (what a denoiser that smooths away shading
+  // would leave) plus their own noise: the mean bias is ~0, the systematic part is the pattern's RMS.
+  const Synthetic s = synthetic(128, 64, 4, 0.0f, 1);
+  const float sigma = 3.0f / 255.0f, amp = 2.0f / 255.0f;
+  Synthetic a = synthetic(128, 64, 4, sigma, 21), b = synthetic(128, 64, 4, sigma, 22);
+  for (Synthetic* r : {&a, &b})
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 128; ++x)
+        for (int c = 0; c < 3; ++c) r->noisy.at(x, y, c) += amp * float(std::sin(2 * M_PI * x / 16.0));
+  const auto j = compare_renders(a.noisy, b.noisy, s.depth, &s.clean, &s.albedo);
+  EXPECT_NEAR(j["all"]["bias_dn"].get<double>(), 0.0, 0.1);
+  EXPECT_NEAR(j["all"]["systematic_rms_dn"].get<double>(), 2.0 / std::sqrt(2.0), 0.15);
+  EXPECT_NEAR(j["all"]["error_rms_dn"].get<double>(), std::sqrt(9.0 + 2.0), 0.15);
+  EXPECT_NEAR(j["all"]["noise_dn"].get<double>(), 3.0, 0.15);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "phasebench/core/error.h"
@@ -34,6 +35,15 @@ json base(const std::string& family, int w, int h) {
 fs::path tmp(const std::string& n) {
   const fs::path p = fs::temp_directory_path() / ("phasebench_render_" + n);
   fs::remove_all(p);
+  return p;
+}
+
+// The quick preset at 96x48 and 2 samples: a furnished scene in a few seconds.
+RenderPreset tiny_quick_preset() {
+  RenderPreset p = render_preset("quick");
+  p.width = 96;
+  p.height = 48;
+  p.samples = 2;
   return p;
 }
 
@@ -96,10 +106,7 @@ TEST(Render, EmissivePatchComesOutAtItsLinearRadiance) {
 
 TEST(Render, SameSpecGivesTheSameDepthAndGeometry) {
   if (!have_blender()) GTEST_SKIP() << "blender not installed";
-  RenderPreset p = render_preset("quick");
-  p.width = 96;
-  p.height = 48;
-  p.samples = 2;
+  const RenderPreset p = tiny_quick_preset();
   const auto cam = simulate::load_camera("thesis-kowa");
   const json s = preset_scene_spec(p, cam, 0, 5, {});
   const fs::path a = tmp("same_a"), b = tmp("same_b");
@@ -112,6 +119,36 @@ TEST(Render, SameSpecGivesTheSameDepthAndGeometry) {
   render_scene(other, c, {});
   EXPECT_NE(read_image(a / "depth.exr").data, read_image(c / "depth.exr").data);
   for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
+TEST(Render, KeptPassesDenoiseAgainToTheSameFrame) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  const RenderPreset p = tiny_quick_preset();
+  const auto cam = simulate::load_camera("thesis-kowa");
+  RenderOptions o;
+  o.keep_passes = true;
+  const json s = preset_scene_spec(p, cam, 1, 5, o);
+  const fs::path d = tmp("kept"), again = tmp("kept_again"), other = tmp("kept_other");
+  render_scene(s, d, o, &cam);
+  ASSERT_TRUE(fs::exists(d / "passes" / "rgb_render.exr"));
+  // The default settings give the rendered frame back, bit for bit; other settings another frame.
+  redenoise_scene(d, again, DenoiseOptions{});
+  EXPECT_EQ(read_image(d / "rgb.exr").data, read_image(again / "rgb.exr").data);
+  DenoiseOptions wide;
+  wide.sigma_space_px = 12;
+  const json post = redenoise_scene(d, other, wide);
+  EXPECT_NE(read_image(d / "rgb.exr").data, read_image(other / "rgb.exr").data);
+  EXPECT_EQ(post["denoise_options"]["sigma_space_px"], 12.0);
+  EXPECT_EQ(read_image(d / "depth.exr").data, read_image(other / "depth.exr").data);
+  // Without kept passes it says what to do; the render itself is never the output.
+  fs::remove_all(d / "passes");
+  try {
+    redenoise_scene(d, tmp("kept_none"), DenoiseOptions{});
+    FAIL() << "no passes accepted";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--keep-passes"), std::string::npos) << e.what();
+  }
+  for (const auto& f : {d, again, other}) fs::remove_all(f);
 }
 
 TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
@@ -135,6 +172,27 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
   json big = base("indoor", 0, 8);
   EXPECT_THROW(render_scene(big, tmp("bad2"), {}), UsageError);
   EXPECT_THROW(render_preset("huge"), UsageError);
+  // The denoiser's settings and the sampling switches are checked by name before Blender starts.
+  for (const auto& [key, value, field] : {std::tuple{"denoise_filter", json{{"diameter_px", 0}}, "denoise_filter.diameter_px"},
+                                          std::tuple{"denoise_filter", json{{"sigma_space_px", -1}}, "denoise_filter.sigma_space_px"},
+                                          std::tuple{"denoise_filter", json{{"radius", 3}}, "denoise_filter.radius"},
+                                          std::tuple{"denoise_filter", json(3), "denoise_filter"},
+                                          std::tuple{"adaptive_threshold", json(2.0), "adaptive_threshold"},
+                                          std::tuple{"light_passes", json("yes"), "light_passes"}}) {
+    json b = base("plane", 8, 8);
+    b["distance_m"] = 1.0;
+    b[key] = value;
+    try {
+      render_scene(b, tmp("bad_filter"), o);
+      FAIL() << field;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+  // The presets record the filter, so a set rendered with other settings is not taken as finished.
+  const json spec = preset_scene_spec(render_preset("quick"), simulate::load_camera("thesis-kowa"), 0, 1, {});
+  EXPECT_EQ(spec["denoise_filter"]["diameter_px"], DenoiseOptions{}.diameter_px);
+  EXPECT_EQ(denoise_options_of(spec).depth_weight, DenoiseOptions{}.depth_weight);
 }
 
 }  // namespace

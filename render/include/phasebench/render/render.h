@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "phasebench/render/postprocess.h"
 #include "phasebench/simulate/camera.h"
 
 namespace phasebench::render {
@@ -31,6 +32,11 @@ struct RenderOptions {
   int guide_samples = -1;           // >= 0: overrides the preset's guide-pass samples
   long long render_seed = -1;       // >= 0: Cycles' sampling seed, the scene unchanged (noise measurements)
   bool physical_view = false;       // render through the coded camera itself (its 4.6 deg view), not the preset's fov_deg
+  double adaptive_threshold = 0;    // > 0: Cycles' adaptive sampling, `samples` the most a pixel gets
+  int adaptive_min_samples = 0;     // with it: the fewest (0: Cycles' automatic choice)
+  bool denoise = true;              // false: the frame as Cycles rendered it (a many-sample reference)
+  bool light_passes = false;        // render the light-path passes and denoise by light path
+  bool keep_passes = false;         // keep Blender's raw passes in <scene>/passes/ (for redenoise_scene)
 };
 
 // Folders of photographic textures that exist here: ../shared/data/natural (scikit-image, CC0), the
@@ -41,6 +47,20 @@ std::vector<std::filesystem::path> default_texture_dirs();
 // samples, the camera's lens and sensor width, and the camera's working range in metres.
 nlohmann::json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam, int index, std::uint64_t seed,
                                  const RenderOptions& opt);
+
+// The post-processing of a raw Cycles frame (in place): denoised with the guides when the spec
+// asks and albedo and normal exist, exposed as the spec says; returns meta.json's "post".
+nlohmann::json postprocess_render(Image& rgb, const Image* albedo, const Image* normal, const LightPasses* light,
+                                  const Image& z, const nlohmann::json& spec, const DenoiseOptions& denoise);
+
+// The spec's "denoise_filter" (diameter_px, sigma_space_px, sigma_guide, depth_weight) over the
+// defaults of DenoiseOptions.
+DenoiseOptions denoise_options_of(const nlohmann::json& spec);
+
+// Denoises a render kept with its raw passes (RenderOptions::keep_passes) again with other filter
+// settings into `out` (rgb.exr, depth.exr, albedo.exr, preview.png, meta.json): the denoiser's
+// parameters compared on the same Cycles samples. Returns the new "post".
+nlohmann::json redenoise_scene(const std::filesystem::path& scene, const std::filesystem::path& out, const DenoiseOptions& denoise);
 
 // Renders one spec into `dir` (created), validates it and writes meta.json last. Throws UsageError
 // for a missing Blender or a bad spec, Error when Blender fails (the log is kept in dir/log.txt).
