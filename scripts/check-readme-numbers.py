@@ -410,6 +410,7 @@ CHECKS = [
      [denoise_sweep(0, "noise_dn"), denoise_sweep(0, "systematic_rms_dn"), denoise_sweep(0, "error_rms_dn")], [0.005] * 3),
     (r"\| until 2026-12-18: 19 px, σ 6 px, guide 0.12, depth weight 5 \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [denoise_sweep(1, "noise_dn"), denoise_sweep(1, "systematic_rms_dn"), denoise_sweep(1, "error_rms_dn")], [0.005] * 3),
+    (r"it keeps ([\d.]+) of the raw ([\d.]+) DN on the\n  quick scenes", [denoise_sweep(12, "noise_dn"), denoise_sweep(2, "noise_dn")], [0.005] * 2),
     (r"\| none \(the raw frame\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [denoise_sweep(2, "noise_dn"), denoise_sweep(2, "systematic_rms_dn"), denoise_sweep(2, "error_rms_dn")], [0.005] * 3),
     # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).

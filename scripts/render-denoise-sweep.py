@@ -35,6 +35,7 @@ SETTINGS = [
     ("7 px, sigma 2, guide 0.12, depth weight 20", ["--diameter", "7", "--sigma-space", "2"]),
     ("15 px, sigma 4, guide 0.08, depth weight 20", ["--diameter", "15", "--sigma-space", "4", "--sigma-guide", "0.08"]),
     ("light paths (--light-passes): indirect and glossy as shipped, direct 7 px / sigma 2", ["LIGHT"]),
+    ("light paths: indirect and glossy as shipped, direct unfiltered", ["LIGHT", "--direct-sigma-space", "0"]),
 ]
 REGIONS = ("all", "edges", "textured", "flat")
 

@@ -161,9 +161,7 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
   if (opt.render_seed >= 0) spec["render_seed"] = opt.render_seed % 2147483647;
   // The filter is part of the spec, so a set rendered with other settings is not taken as finished.
   if (opt.denoise) {
-    const DenoiseOptions d;
-    spec["denoise_filter"] = {{"diameter_px", d.diameter_px}, {"sigma_space_px", d.sigma_space_px}, {"sigma_guide", d.sigma_guide},
-                              {"depth_weight", d.depth_weight}};
+    spec["denoise_filter"] = denoise_filter_json(DenoiseOptions{});
   }
   if (opt.light_passes) spec["light_passes"] = true;
   if (opt.adaptive_threshold > 0) {
@@ -171,6 +169,11 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
     spec["adaptive_min_samples"] = opt.adaptive_min_samples;
   }
   return spec;
+}
+
+json denoise_filter_json(const DenoiseOptions& d) {
+  return {{"diameter_px", d.diameter_px}, {"sigma_space_px", d.sigma_space_px}, {"sigma_guide", d.sigma_guide},
+          {"depth_weight", d.depth_weight}};
 }
 
 DenoiseOptions denoise_options_of(const json& spec) {
@@ -203,8 +206,7 @@ json postprocess_render(Image& rgb, const Image* albedo, const Image* normal, co
       rgb = by_path ? denoise_light_paths(rgb, *light, *normal, z, denoise) : denoise_with_guides(rgb, *albedo, *normal, z, denoise);
       post["denoised"] = true;
       post["denoiser"] = by_path ? "light paths" : "combined";
-      post["denoise_filter"] = {{"diameter_px", denoise.diameter_px}, {"sigma_space_px", denoise.sigma_space_px},
-                                {"sigma_guide", denoise.sigma_guide}, {"depth_weight", denoise.depth_weight}};
+      post["denoise_filter"] = denoise_filter_json(denoise);
     }
     post["textureless_fraction"] = textureless_fraction(*albedo, z);
     post["textureless_rule"] = "albedo luma std < 0.004 over 15x15 px, share of pixels with depth < 1e9";
@@ -232,11 +234,11 @@ json redenoise_scene(const fs::path& scene, const fs::path& out, const DenoiseOp
   const Image z = read_image(scene / "depth.exr", ReadOptions{{"Z"}});
   const auto light = read_light_passes(passes);
   json post = postprocess_render(rgb, &albedo, &normal, light ? &*light : nullptr, z, meta["spec"], denoise);
-  post["denoise_options"] = {{"diameter_px", denoise.diameter_px}, {"sigma_space_px", denoise.sigma_space_px},
-                             {"sigma_guide", denoise.sigma_guide}, {"depth_weight", denoise.depth_weight},
-                             {"albedo_floor", denoise.albedo_floor}, {"light_paths", denoise.light_paths},
-                             {"direct_diameter_px", denoise.direct_diameter_px}, {"direct_sigma_space_px", denoise.direct_sigma_space_px},
-                             {"direct_sigma_guide", denoise.direct_sigma_guide}};
+  json options = denoise_filter_json(denoise);
+  options.update({{"albedo_floor", denoise.albedo_floor}, {"light_paths", denoise.light_paths},
+                  {"direct_diameter_px", denoise.direct_diameter_px}, {"direct_sigma_space_px", denoise.direct_sigma_space_px},
+                  {"direct_sigma_guide", denoise.direct_sigma_guide}});
+  post["denoise_options"] = options;
   fs::create_directories(out);
   write_image(out / "rgb.exr", rgb);
   fs::copy_file(scene / "depth.exr", out / "depth.exr", fs::copy_options::overwrite_existing);

@@ -193,6 +193,16 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
   const json spec = preset_scene_spec(render_preset("quick"), simulate::load_camera("thesis-kowa"), 0, 1, {});
   EXPECT_EQ(spec["denoise_filter"]["diameter_px"], DenoiseOptions{}.diameter_px);
   EXPECT_EQ(denoise_options_of(spec).depth_weight, DenoiseOptions{}.depth_weight);
+  DenoiseOptions other;
+  other.diameter_px = 5;
+  other.sigma_space_px = 1.5;
+  other.sigma_guide = 0.3;
+  other.depth_weight = 7;
+  const DenoiseOptions back = denoise_options_of(json{{"denoise_filter", denoise_filter_json(other)}});
+  EXPECT_EQ(back.diameter_px, 5);
+  EXPECT_EQ(back.sigma_space_px, 1.5);
+  EXPECT_EQ(back.sigma_guide, 0.3);
+  EXPECT_EQ(back.depth_weight, 7.0);
 }
 
 }  // namespace

@@ -53,8 +53,9 @@ nlohmann::json preset_scene_spec(const RenderPreset& p, const simulate::CameraCo
 nlohmann::json postprocess_render(Image& rgb, const Image* albedo, const Image* normal, const LightPasses* light,
                                   const Image& z, const nlohmann::json& spec, const DenoiseOptions& denoise);
 
-// The spec's "denoise_filter" (diameter_px, sigma_space_px, sigma_guide, depth_weight) over the
-// defaults of DenoiseOptions.
+// A spec's "denoise_filter" (diameter_px, sigma_space_px, sigma_guide, depth_weight) and back,
+// over the defaults of DenoiseOptions.
+nlohmann::json denoise_filter_json(const DenoiseOptions& d);
 DenoiseOptions denoise_options_of(const nlohmann::json& spec);
 
 // Denoises a render kept with its raw passes (RenderOptions::keep_passes) again with other filter
