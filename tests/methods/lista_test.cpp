@@ -191,6 +191,21 @@ TEST(ListaRestore, HardAndOddSizedImagesGiveFiniteImagesOfTheirSize) {
   EXPECT_THROW(restore_lista(sat, net, Cfa::RGGB, odd), UsageError);
 }
 
+// The aggregation window changes only how overlapping patches are averaged: a flat raw stays flat,
+// window 0 is the plain average bit for bit, and a window moves a textured image's output.
+TEST(ListaRestore, WindowedAggregation) {
+  const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 4, Output::Rgb);
+  RestoreOptions win;
+  win.window_sigma_px = 2.0;
+  Image flat(24, 16, 1, 0.5f);
+  for (float v : restore_lista(flat, net, Cfa::RGGB, win).data) EXPECT_NEAR(v, 0.5f, 1e-6f);
+  const auto cap = capture("kodim09.png", 0, 0, 64, 48, 8, 5);
+  RestoreOptions zero;
+  zero.window_sigma_px = 0;
+  EXPECT_EQ(restore_lista(cap.raw, net, Cfa::RGGB, zero).data, restore_lista(cap.raw, net, Cfa::RGGB, {}).data);
+  EXPECT_NE(restore_lista(cap.raw, net, Cfa::RGGB, win).data, restore_lista(cap.raw, net, Cfa::RGGB, {}).data);
+}
+
 TEST(ListaRestore, SameBytesAtOneAndTwoThreads) {
   const Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 4, Output::Rgb);
   const auto cap = capture("kodim09.png", 0, 0, 200, 150, 8, 5);

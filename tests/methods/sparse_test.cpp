@@ -100,6 +100,43 @@ TEST(Patches, GridCoversEveryPixelAndAveragingReassemblesTheImage) {
   EXPECT_THROW(patch_grid(7, 20, 8, 2), UsageError);
 }
 
+// A weighted average of estimates that agree is that estimate, whatever the weights; with patches
+// that disagree it is sum(w v) / sum(w), checked against the weights written out per pixel.
+TEST(Patches, WindowedAveragingKeepsConsistentPatchesAndWeightsTheCentre) {
+  Image img(13, 11, 3);
+  for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = float(std::sin(0.37 * double(i)) + 2);
+  for (double sigma : {0.1, 1.0, 2.5, 64.0})
+    for (int stride : {1, 2, 3}) {
+      const Origins o = patch_grid(13, 11, 8, stride);
+      Image sum(13, 11, 3), w(13, 11, 1);
+      accumulate_patches(sum, w, extract_patches(img, o, 8), o, 8, patch_window(8, sigma));
+      for (float v : w.data) EXPECT_GT(v, 0.0f);
+      const Image back = average_patches(sum, w);
+      for (std::size_t i = 0; i < img.data.size(); ++i) EXPECT_NEAR(back.data[i], img.data[i], 1e-5) << sigma;
+    }
+  const std::vector<float> win = patch_window(4, 1.0);
+  EXPECT_FLOAT_EQ(win[0], float(std::exp(-(1.5 * 1.5 * 2) / 2.0)));  // corner (0, 0): r^2 = 2 * 1.5^2
+  EXPECT_FLOAT_EQ(win[1 * 4 + 1], float(std::exp(-(0.5 * 0.5 * 2) / 2.0)));
+  for (float v : patch_window(4, 0.0)) EXPECT_EQ(v, 1.0f);
+  // Two 4x4 patches of constant value 1 and 3 at x0 = 0 and 2 on a 6x4 image: where they overlap
+  // (x = 2, 3) the first patch's columns 2, 3 meet the second's columns 0, 1.
+  const Origins two = {{0, 0}, {2, 0}};
+  Eigen::MatrixXd v(16, 2);
+  v.col(0).setConstant(1.0);
+  v.col(1).setConstant(3.0);
+  Image s(6, 4, 1), wt(6, 4, 1);
+  accumulate_patches(s, wt, v, two, 4, win);
+  const Image avg = average_patches(s, wt);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 2; x < 4; ++x) {
+      const double a = win[std::size_t(y) * 4 + x], b = win[std::size_t(y) * 4 + (x - 2)];
+      EXPECT_NEAR(avg.at(x, y), (1.0 * a + 3.0 * b) / (a + b), 1e-6);
+    }
+  EXPECT_THROW(patch_window(8, -1.0), UsageError);
+  EXPECT_THROW(patch_window(8, std::nan("")), UsageError);
+  EXPECT_THROW(accumulate_patches(s, wt, v, two, 4, patch_window(3, 1.0)), Error);
+}
+
 TEST(Patches, ChannelDcRemovalLeavesZeroMeanPerChannel) {
   Eigen::MatrixXd p = Eigen::MatrixXd::Random(3 * 64, 5);
   const Eigen::MatrixXd before = p;

@@ -11,13 +11,20 @@ using namespace methods;
 using nlohmann::json;
 
 namespace {
+// The window is listed only when set, so the default's record (and the leaderboards') stays as it was.
+json with_window(json j, const RestoreOptions& ro) {
+  if (ro.window_sigma_px != RestoreOptions{}.window_sigma_px) j["window_px"] = ro.window_sigma_px;
+  return j;
+}
+
 // A trained network from models/lista/<model> or a folder, float or fixed point (calibrated on the
 // image's own patches, untimed).
 class Lista : public MethodBase {
  public:
   Lista(std::string id, std::string model, RestoreOptions ro, bool fixed)
       : MethodBase(std::move(id), Task::Restore, false,
-                   json{{"model", repo_relative(resolve_model("lista", model))}, {"stride", ro.stride}, {"fixed_point", fixed}}),
+                   with_window(json{{"model", repo_relative(resolve_model("lista", model))}, {"stride", ro.stride}, {"fixed_point", fixed}},
+                               ro)),
         dir_(resolve_model("lista", model)), ro_(ro), fixed_(fixed) {}
   json describe() const override {
     json j = MethodBase::describe();
@@ -64,6 +71,7 @@ void register_lista_methods(Registry& r) {
           RestoreOptions ro;
           ro.stride = o.integer("stride", 2, 8, ro.stride);
           if (ro.stride % 2) config_fail(o.field_path("stride"), "LISTA needs an even stride (patches start on CFA phase 0)");
+          ro.window_sigma_px = o.number("window_px", 0, 64, ro.window_sigma_px);
           const bool fixed = o.boolean("fixed_point", false);
           return std::make_unique<Lista>(id, model, ro, fixed);
         });

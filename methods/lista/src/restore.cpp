@@ -61,8 +61,9 @@ Eigen::MatrixXf calibration_patches(const Image& raw, int patch, simulate::Cfa c
 }
 
 namespace {
-// Adds float patches (channel-major columns) into the sums, in order.
-void accumulate(Image& sum, Image& weight, const Eigen::MatrixXf& x, const sparse::Origins& origins, int p) {
+// Adds float patches (channel-major columns) into the sums, in order, each pixel weighted by `window` (p * p).
+void accumulate(Image& sum, Image& weight, const Eigen::MatrixXf& x, const sparse::Origins& origins, int p,
+                const std::vector<float>& window) {
   const int p2 = p * p;
   for (std::size_t i = 0; i < origins.size(); ++i) {
     const auto [x0, y0] = origins[i];
@@ -71,11 +72,13 @@ void accumulate(Image& sum, Image& weight, const Eigen::MatrixXf& x, const spars
       for (int y = 0; y < p; ++y) {
         float* row = &sum.at(x0, y0 + y, c);
         const float* src = col + c * p2 + y * p;
-        for (int xx = 0; xx < p; ++xx) row[xx] += src[xx];
+        const float* w = window.data() + y * p;
+        for (int xx = 0; xx < p; ++xx) row[xx] += w[xx] * src[xx];
       }
     for (int y = 0; y < p; ++y) {
       float* row = &weight.at(x0, y0 + y, 0);
-      for (int xx = 0; xx < p; ++xx) row[xx] += 1.0f;
+      const float* w = window.data() + y * p;
+      for (int xx = 0; xx < p; ++xx) row[xx] += w[xx];
     }
   }
 }
@@ -98,6 +101,7 @@ Image restore_lista(const Image& raw_in, const Network& net, simulate::Cfa cfa, 
   Eigen::MatrixXf to_rgb;  // maps the decoder output to an RGB patch
   if (net.output == Output::YCbCr422) to_rgb = ycbcr422_to_rgb(p).cast<float>();
   Image sum(raw.width, raw.height, 3), weight(raw.width, raw.height, 1);
+  const std::vector<float> window = sparse::patch_window(p, opt.window_sigma_px);
   // Chunks go to the threads whole (each with a single-threaded BLAS: on two cores this beats one
   // GEMM split in two), a wave of one chunk per thread at a time; the chunks are then accumulated in
   // order, so the bytes do not depend on the thread count.
@@ -129,7 +133,7 @@ Image restore_lista(const Image& raw_in, const Network& net, simulate::Cfa cfa, 
     for (std::size_t k = 0; k < in_wave; ++k) {
       const std::size_t begin = (wave + k) * chunk;
       const sparse::Origins o(all.begin() + long(begin), all.begin() + long(std::min(all.size(), begin + chunk)));
-      accumulate(sum, weight, xs[k], o, p);
+      accumulate(sum, weight, xs[k], o, p, window);
     }
   }
   const Image full = sparse::average_patches(sum, weight);

@@ -27,6 +27,7 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
   omp.max_atoms = opt.max_atoms;
   omp.target_error_sq = opt.error_gain * (p * p - 3) * sigma * sigma;
   Image sum(raw.width, raw.height, 3), weight(raw.width, raw.height, 1);
+  const std::vector<float> window = patch_window(p, opt.window_sigma_px);
   const Eigen::MatrixXd& d = dict.sharp().atoms;
   EdofStats st;
   st.sub_usage.assign(dict.psis().size(), 0.0);
@@ -65,7 +66,7 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
         st.sub_usage[coder.columns[z.atom[k]].sub] += z.coef[k] * z.coef[k];
       }
     }
-    accumulate_patches(sum, weight, x, o, p);
+    accumulate_patches(sum, weight, x, o, p, window);
     st.patches += o.size();
   }
   Image out = average_patches(sum, weight);

@@ -49,7 +49,9 @@ class Omp : public MethodBase {
                    merged(merged(told ? json{{"stride", eo.stride}, {"max_atoms", eo.max_atoms}}
                                       : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
                                  // listed only when set, so the default's record (and the leaderboards') stays as it was
-                                 merged(eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object(),
+                                 merged(merged(eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object(),
+                                               eo.window_sigma_px != EdofOptions{}.window_sigma_px ? json{{"window_px", eo.window_sigma_px}}
+                                                                                                   : json::object()),
                                         learned_decoder ? json{{"decoder", "learned"}, {"decoder_psis", decoder_training.psis},
                                                                {"decoder_ridge", decoder_training.ridge},
                                                                {"decoder_holdout", decoder_training.holdout}}
@@ -148,6 +150,7 @@ EdofOptions edof_options(JsonFields& o) {
   eo.stride = o.integer("stride", 1, 8, eo.stride);
   eo.max_atoms = o.integer("max_atoms", 1, 64, eo.max_atoms);
   eo.error_gain = o.number("error_gain", 0.01, 100, eo.error_gain);
+  eo.window_sigma_px = o.number("window_px", 0, 64, eo.window_sigma_px);
   return eo;
 }
 }  // namespace

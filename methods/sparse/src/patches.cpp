@@ -1,5 +1,7 @@
 #include "phasebench/methods/sparse/patches.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "phasebench/core/error.h"
@@ -57,15 +59,32 @@ Eigen::MatrixXd remove_channel_dc(Eigen::MatrixXd& p, int channels) {
   return dc;
 }
 
-void accumulate_patches(Image& sum, Image& weight, const Eigen::MatrixXd& p, const Origins& origins, int patch) {
+std::vector<float> patch_window(int patch, double sigma_px) {
+  if (patch < 1) throw UsageError("patch_window: patch must be >= 1");
+  if (!std::isfinite(sigma_px) || sigma_px < 0) throw UsageError("patch_window: sigma must be finite and >= 0");
+  std::vector<float> w(std::size_t(patch) * patch, 1.0f);
+  if (sigma_px == 0) return w;
+  const double c = 0.5 * (patch - 1);
+  for (int y = 0; y < patch; ++y)
+    for (int x = 0; x < patch; ++x)
+      // Floored so that a pixel only a patch's corner covers (the image's corners) keeps a weight.
+      w[std::size_t(y) * patch + x] =
+          float(std::max(1e-6, std::exp(-((x - c) * (x - c) + (y - c) * (y - c)) / (2 * sigma_px * sigma_px))));
+  return w;
+}
+
+void accumulate_patches(Image& sum, Image& weight, const Eigen::MatrixXd& p, const Origins& origins, int patch,
+                        const std::vector<float>& window) {
+  if (!window.empty() && window.size() != std::size_t(patch) * patch) throw Error("accumulate_patches: window of the wrong size");
   // Sequential: overlapping patches write the same pixels, and a fixed order keeps the bytes fixed.
   for (std::size_t i = 0; i < origins.size(); ++i) {
     const auto [x0, y0] = origins[i];
     for (int y = 0; y < patch; ++y)
       for (int x = 0; x < patch; ++x) {
+        const float w = window.empty() ? 1.0f : window[std::size_t(y) * patch + x];
         for (int c = 0; c < sum.channels; ++c)
-          sum.at(x0 + x, y0 + y, c) += static_cast<float>(p((c * patch + y) * patch + x, Eigen::Index(i)));
-        weight.at(x0 + x, y0 + y) += 1.0f;
+          sum.at(x0 + x, y0 + y, c) += w * static_cast<float>(p((c * patch + y) * patch + x, Eigen::Index(i)));
+        weight.at(x0 + x, y0 + y) += w;
       }
   }
 }

@@ -21,6 +21,7 @@ namespace phasebench::lista {
 struct RestoreOptions {
   int stride = 2;  // even: patch origins stay on CFA phase 0
   int chunk = 4096;  // patches per work item of a thread (bounds memory)
+  double window_sigma_px = 0;  // overlap averaging: 0 uniform, > 0 a Gaussian window on each patch (sparse::patch_window)
 };
 
 struct RestoreStats {

@@ -14,6 +14,7 @@ struct EdofOptions {
   double noise_sigma_dn = 3;     // AWGN of the raw in 8-bit DN: sets the error target
   double error_gain = 1.15;      // target ||r||^2 = gain * (sites - 3) * sigma^2
   int sub = -1;                  // -1: blind over all sub-dictionaries; k: only sub-dictionary k (told Psi)
+  double window_sigma_px = 0;    // overlap averaging: 0 uniform, > 0 a Gaussian window on each patch (patch_window)
 };
 
 struct EdofStats {

@@ -24,8 +24,16 @@ Eigen::MatrixXd extract_patches(const Image& img, const Origins& origins, int pa
 // Per-channel mean of each patch, removed in place; returns the means (channels x N).
 Eigen::MatrixXd remove_channel_dc(Eigen::MatrixXd& patches, int channels);
 
-// Adds patches into `sum` and counts into `weight` (both W x H; `weight` one channel).
-void accumulate_patches(Image& sum, Image& weight, const Eigen::MatrixXd& patches, const Origins& origins, int patch);
+// Aggregation weights over a patch's pixels (p * p, row-major): sigma_px 0 gives every pixel weight 1
+// (plain overlap averaging); sigma_px > 0 a Gaussian centred on the patch, exp(-r^2 / (2 sigma^2)),
+// 1 at the centre. A restored patch is least reliable at its border, where the blur brings in
+// content from outside it, so its centre counts more. Throws if sigma_px is negative or not finite.
+std::vector<float> patch_window(int patch, double sigma_px);
+
+// Adds patches into `sum` and counts into `weight` (both W x H; `weight` one channel), each pixel
+// of a patch weighted by `window` (patch_window; empty: weight 1).
+void accumulate_patches(Image& sum, Image& weight, const Eigen::MatrixXd& patches, const Origins& origins, int patch,
+                        const std::vector<float>& window = {});
 // sum / weight per pixel (pixels with zero weight stay 0).
 Image average_patches(const Image& sum, const Image& weight);
 
