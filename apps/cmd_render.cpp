@@ -15,7 +15,7 @@ void register_render(CLI::App& app) {
     std::string preset = "quick", out, shard = "0/1", camera = "thesis-kowa", blender = "blender", images;
     std::string view = "dataset";
     int count = 4, samples = 0, guide_samples = -1, adaptive_min_samples = 0;
-    double adaptive_threshold = 0;
+    double adaptive_threshold = 0, filter_width = 0;
     long long render_seed = -1;
     bool resume = false, keep_passes = false, light_passes = false, no_denoise = false;
     double timeout = 900;
@@ -32,6 +32,8 @@ void register_render(CLI::App& app) {
   r->add_option("--samples", a->samples, "Cycles samples instead of the preset's (e.g. 1024 for a reference)")->check(CLI::Range(1, 65536));
   r->add_option("--guide-samples", a->guide_samples, "Samples of the albedo/normal pass the denoiser is guided by (0: from the colour render)")
       ->check(CLI::Range(0, 65536));
+  r->add_option("--filter-width", a->filter_width, "Cycles' pixel filter width in pixels instead of the preset's 0.01 (point sampling; "
+                 "Blender's default is 1.5)")->check(CLI::Range(0.01, 10.0));
   r->add_option("--render-seed", a->render_seed, "Cycles sampling seed: the same scenes with other render noise")->check(CLI::Range(0LL, 2147483646LL));
   r->add_option("--view", a->view, "dataset: a 40-degree render camera, the scene at real scale within the working range; "
                  "physical: the coded camera's own view")->capture_default_str()->check(CLI::IsMember({"dataset", "physical"}));
@@ -58,6 +60,7 @@ void register_render(CLI::App& app) {
       o.timeout_s = a->timeout;
       o.samples = a->samples;
       o.guide_samples = a->guide_samples;
+      o.filter_width_px = a->filter_width;
       o.render_seed = a->render_seed;
       o.physical_view = a->view == "physical";
       o.keep_passes = a->keep_passes;

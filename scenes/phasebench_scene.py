@@ -267,6 +267,8 @@ LIGHT_PASS_FLAGS = [("use_pass_diffuse_direct", "DiffDir"), ("use_pass_diffuse_i
 LIGHT_PASSES = [(sock.lower() + "_render", sock) for _flag, sock in LIGHT_PASS_FLAGS] if SPEC.get("light_passes", False) else []
 SAMPLES = int(SPEC.get("samples", 32))
 GUIDE_SAMPLES = int(SPEC.get("guide_samples", 0))  # 0: the guides come from the colour render itself
+# Pixel filter width: the presets ask 0.01 px (point sampling at the pixel centre: one surface per
+# pixel, an albedo pass without sampling noise; the coded camera's PSF integrates the pixel itself).
 FILTER = float(SPEC.get("filter_width_px", 1.5))
 t1 = time.time()
 render(SAMPLES, FILTER, [("rgb_render", "Image")] + ([] if GUIDE_SAMPLES else GUIDES) + LIGHT_PASSES)

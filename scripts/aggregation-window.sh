@@ -10,19 +10,9 @@ cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
 W=out/omp-dictionary-size
 OUT=${1:-reports/sparse-aggregation-window}
-mkdir -p "$W/train6" "$W/heldout2"
-for f in ../shared/data/natural/*; do
-  case "$(basename "$f")" in
-    rocket.*|gravel.*) cp -f "$f" "$W/heldout2/" ;;
-    *.png|*.jpg) cp -f "$f" "$W/train6/" ;;
-  esac
-done
-cat > "$W/heldout2-psi8-table2.json" <<JSON
-{"kind": "uniform", "name": "natural-heldout2-psi8-table2", "camera": "thesis-table2", "sources": ["$W/heldout2"], "psi": [8], "train_fraction": 0, "seed": 11}
-JSON
+source scripts/natural-heldout2.sh
 d="$W/dict-256-192"
-[ -f "$d/dictionary.json" ] || "$PB" --seed 1 --log-level warn sparse train --out "$d" --images "$W/train6" --samples 100000 \
-  --trained-atoms 256 --atoms 192 --iterations 20 --sparsity 6
+train_dictionary 256 192
 methods='{"method": "demosaic", "id": "raw"}'
 for s in 0 1.5 2 2.5 3 4; do
   win=$([ "$s" = 0 ] && echo "" || echo ", \"window_px\": $s")

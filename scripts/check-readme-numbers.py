@@ -184,8 +184,18 @@ def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
 
-def denoise_sweep(row, field):
-    return lambda: load("reports/render/denoise/results.json")["settings"][row][field]["all"]
+def denoise_sweep(row, field, report="reports/render/denoise/results.json"):
+    return lambda: load(report)["settings"][row][field]["all"]
+
+
+def cross_truth(frames, reference, field):
+    """reports/render/noise/cross_truth.json: one kind of frame against one reference (all pixels, or the finest texture band)."""
+    def f():
+        for r in load("reports/render/noise/cross_truth.json")["results"]:
+            if r["frames"] == frames and r["reference"] == reference:
+                return r["check"]["texture_power"][0]["texture_power_ratio"] if field == "texture0" else r["check"]["all"][field]
+        raise KeyError(frames + "/" + reference)
+    return f
 
 
 def render_noise(key, region=None):
@@ -393,6 +403,10 @@ CHECKS = [
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
      [lbm("render-quick", "fcn-fixed-mask", "mad_psi"), lbm("render-quick-fcn", "fcn-discrete", "mad_psi"), lbm("render-quick-fcn", "fcn", "mad_psi")],
      [0.05] * 3),
+    # The aggregation window (scripts/aggregation-window.sh -> reports/sparse-aggregation-window/leaderboard.json).
+    (r"OMP ([\d.]+) → ([\d.]+) dB at σ 2.5 px \(1.5 px: ([\d.]+)\), LISTA T = 4 ([\d.]+) → ([\d.]+) and T = 8 ([\d.]+) → ([\d.]+) at\nσ 2 px",
+     [(lambda m: lambda: lb_entry(load("reports/sparse-aggregation-window/leaderboard.json"), "heldout2-set", m)["metrics"]["psnr_db"]["mean"])(m)
+      for m in ("omp-w0", "omp-w2.5", "omp-w1.5", "t4-table2-w0", "t4-table2-w2", "t8-table2-w0", "t8-table2-w2")], [0.005] * 7),
     # The rendered set and its noise (scripts/render-summary.py, scripts/render-noise-report.sh).
     (r"\*\*([\d.]+) s per frame on average\*\* \(([\d.]+)–([\d.]+) s",
      [render_set("seconds_total_mean"), render_set("seconds_total_min"), render_set("seconds_total_max")], [0.05] * 3),
@@ -411,6 +425,21 @@ CHECKS = [
     (r"\| until 2026-12-18: 19 px, σ 6 px, guide 0.12, depth weight 5 \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [denoise_sweep(1, "noise_dn"), denoise_sweep(1, "systematic_rms_dn"), denoise_sweep(1, "error_rms_dn")], [0.005] * 3),
     (r"it keeps ([\d.]+) of the raw ([\d.]+) DN on the\n  quick scenes", [denoise_sweep(12, "noise_dn"), denoise_sweep(2, "noise_dn")], [0.005] * 2),
+    (r"\| 7 px, σ 2 px, guide 0.12, depth weight 20 \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [denoise_sweep(9, "noise_dn"), denoise_sweep(9, "systematic_rms_dn"), denoise_sweep(9, "error_rms_dn")], [0.005] * 3),
+    (r"\| shipped, on 1.5 px-filtered frames \(as until 2026-12-18\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+     [denoise_sweep(0, f, "reports/render/denoise-filter1.5/results.json") for f in ("noise_dn", "systematic_rms_dn", "error_rms_dn")],
+     [0.005] * 3),
+    (r"`reports/render/noise-filter1.5/`: ([\d.]+), edges ([\d.]+)\)",
+     [lambda: load("reports/render/noise-filter1.5/noise.json")["tauagent_vs_second_seed_mean"][r] for r in ("all",)] +
+     [lambda: load("reports/render/noise-filter1.5/noise.json")["tauagent_vs_second_seed_mean"]["edges"]], [0.005] * 2),
+    (r"point-sampled frames against the point-sampled reference ([\d.]+) / ([\d.]+) / ([\d.]+), ([\d.]+);\n"
+     r"1.5 px frames against the 1.5 px reference ([\d.]+) / ([\d.]+) / ([\d.]+), ([\d.]+); crossed, the 1.5 px frames score\n"
+     r"([\d.]+) DN and keep ([\d.]+) of the finest band of the point-sampled truth, the point-sampled ones ([\d.]+) DN",
+     [cross_truth("point", "point", f) for f in ("noise_dn", "systematic_rms_dn", "error_rms_dn", "texture0")] +
+     [cross_truth("filter1.5", "filter1.5", f) for f in ("noise_dn", "systematic_rms_dn", "error_rms_dn", "texture0")] +
+     [cross_truth("filter1.5", "point", "error_rms_dn"), cross_truth("filter1.5", "point", "texture0"),
+      cross_truth("point", "filter1.5", "error_rms_dn")], [0.005] * 11),
     (r"\| none \(the raw frame\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
      [denoise_sweep(2, "noise_dn"), denoise_sweep(2, "systematic_rms_dn"), denoise_sweep(2, "error_rms_dn")], [0.005] * 3),
     # Start-up and end-to-end times (scripts/measure-startup.sh -> reports/startup/times.json).

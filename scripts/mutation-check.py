@@ -190,6 +190,14 @@ MUTANTS = [
     ("light-path-rest-dropped", "render/src/postprocess.cpp",
      "+ gc * rg[3 * x + c] + rest;", "+ gc * rg[3 * x + c];",
      "phasebench_render", [("render_postprocess_test", "RenderPost.LightPath*")]),
+    # The presets point-sample (filter 0.01 px): a scene script that kept Blender's 1.5 px filter
+    # would blend surfaces at every edge again.
+    ("render-filter-width-ignored", "scenes/phasebench_scene.py",
+     'FILTER = float(SPEC.get("filter_width_px", 1.5))', "FILTER = 1.5",
+     "phasebench_render", [("render_test", "Render.PointSampled*")]),
+    ("patch-window-ignored", "methods/sparse/src/patches.cpp",
+     "const float w = window.empty() ? 1.0f : window[std::size_t(y) * patch + x];", "const float w = 1.0f;",
+     "phasebench_sparse", [("sparse_test", "Patches.Windowed*")]),
 ]
 
 
@@ -218,14 +226,16 @@ def main(names):
             touched.add((path, src, target))
             open(path, "w").write(src.replace(orig, mutant))
             ok, log = build(target)
-            open(path, "w").write(src)
             if not ok:
+                open(path, "w").write(src)
                 sys.exit(f"mutation-check: {name}: the mutant does not compile; fix the mutant\n{log}")
             killed_by = []
+            # The mutated file stays until its tests ran: a script (scenes/*.py) is read at run time.
             for binary, flt in tests:
                 r = run([os.path.join(T, binary), "--gtest_filter=" + flt, "--gtest_brief=1"], timeout=600)
                 if r.returncode != 0:
                     killed_by.append(f"{binary} {flt}")
+            open(path, "w").write(src)
             status = "killed" if killed_by else "SURVIVED"
             if not killed_by:
                 survived.append(name)

@@ -7,22 +7,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
 W=out/omp-dictionary-size
-mkdir -p "$W/train6" "$W/heldout2"
-for f in ../shared/data/natural/*; do
-  case "$(basename "$f")" in
-    rocket.*|gravel.*) cp -f "$f" "$W/heldout2/" ;;
-    *.png|*.jpg) cp -f "$f" "$W/train6/" ;;
-  esac
-done
-cat > "$W/heldout2-psi8-table2.json" <<JSON
-{"kind": "uniform", "name": "natural-heldout2-psi8-table2", "camera": "thesis-table2", "sources": ["$W/heldout2"], "psi": [8], "train_fraction": 0, "seed": 11}
-JSON
+source scripts/natural-heldout2.sh
 methods='[{"method": "demosaic", "id": "raw"}'
 for cfg in "256 192" "256 256" "512 384" "512 512"; do
   set -- $cfg
   d="$W/dict-$1-$2"
-  [ -f "$d/dictionary.json" ] || "$PB" --seed 1 --log-level warn sparse train --out "$d" --images "$W/train6" --samples 100000 \
-    --trained-atoms "$1" --atoms "$2" --iterations 20 --sparsity 6
+  train_dictionary "$1" "$2"
   methods="$methods, {\"method\": \"omp\", \"id\": \"omp-$1-$2\", \"dictionary\": \"$d\"}"
 done
 cat > "$W/suite.json" <<JSON

@@ -8,7 +8,9 @@ smoothed away or added), the total error, and the texture power kept per band. W
 OUT/results.json and OUT/table.md. Renders are reused when present (`render --resume`).
 
     scripts/render-denoise-sweep.py [--preset quick] [--work out/render-denoise] [--out reports/render/denoise]
-        [--render-args "--samples 48 ..."]
+        [--render-args "--samples 48 ..."] [--filter-width 1.5]
+(--filter-width renders the seeds and the reference with another pixel filter: the frames before
+2026-12-18 used Blender's 1.5 px, reports/render/denoise-filter1.5/.)
 Standard library only.
 """
 import argparse
@@ -55,13 +57,15 @@ def main():
     ap.add_argument("--work", default="out/render-denoise")
     ap.add_argument("--out", default="reports/render/denoise")
     ap.add_argument("--render-args", default="", help="extra render options for the two seeds (e.g. sampling)")
+    ap.add_argument("--filter-width", default="", help="render --filter-width for the seeds and the reference (default: the preset's)")
     a = ap.parse_args()
-    extra = shlex.split(a.render_args)
+    fw = ["--filter-width", a.filter_width] if a.filter_width else []
+    extra = shlex.split(a.render_args) + fw
     for seed in (1, 2):
         run(["render", "--preset", a.preset, "--count", str(a.count), "--out", os.path.join(a.work, "seed%d" % seed),
              "--render-seed", str(seed), "--keep-passes", "--light-passes", "--resume"] + extra)
     run(["render", "--preset", a.preset, "--count", str(a.count), "--out", os.path.join(a.work, "reference"),
-         "--samples", "1024", "--no-denoise", "--resume"])
+         "--samples", "1024", "--no-denoise", "--resume"] + fw)
     scenes = sorted(os.listdir(os.path.join(a.work, "seed1", "items")))[: a.count]
     rows = []
     for k, (name, opts) in enumerate(SETTINGS):

@@ -68,6 +68,9 @@ void check_spec(const json& s) {
     throw UsageError("scene spec.samples: an integer >= 1");
   if (s.contains("guide_samples") && (!s["guide_samples"].is_number_integer() || s["guide_samples"].get<int>() < 0))
     throw UsageError("scene spec.guide_samples: an integer >= 0");
+  if (s.contains("filter_width_px") && (!s["filter_width_px"].is_number() || !(s["filter_width_px"].get<double>() >= 0.01) ||
+                                        s["filter_width_px"].get<double>() > 10))
+    throw UsageError("scene spec.filter_width_px: a number in [0.01, 10] (Cycles' pixel filter width in pixels)");
   if (s.contains("adaptive_threshold") && (!s["adaptive_threshold"].is_number() || !(s["adaptive_threshold"].get<double>() >= 0) ||
                                            s["adaptive_threshold"].get<double>() > 1))
     throw UsageError("scene spec.adaptive_threshold: a number in [0, 1] (0: off)");
@@ -148,6 +151,7 @@ json preset_scene_spec(const RenderPreset& p, const simulate::CameraConfig& cam,
           {"height", p.height},
           {"samples", opt.samples > 0 ? opt.samples : p.samples},
           {"guide_samples", opt.guide_samples >= 0 ? opt.guide_samples : p.guide_samples},
+          {"filter_width_px", opt.filter_width_px > 0 ? opt.filter_width_px : p.filter_width_px},
           {"objects", p.objects},
           {"threads", opt.threads},
           // Light-path limits that pay on CPU (measured: README, render section): two diffuse

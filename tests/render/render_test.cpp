@@ -92,6 +92,45 @@ TEST(Render, SphereMatchesItsAnalyticPlanarDepth) {
   fs::remove_all(d);
 }
 
+// Point sampling (the presets' filter width 0.01 px): every pixel holds one surface, so the
+// background around a sphere is the world's colour exactly, as in a pixel far from it; Blender's
+// default 1.5 px filter blends the sphere into the pixels beside its silhouette.
+TEST(Render, PointSampledPixelsHoldOneSurface) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  const int w = 48, h = 24;
+  int blended_at_default = 0;
+  for (double width : {0.01, 1.5}) {
+    json s = base("sphere", w, h);
+    s["radius_m"] = 0.02;
+    s["centre_m"] = {0.0, 1.0, 0.0};
+    s["denoise"] = false;
+    s["exposure"] = "none";
+    s["filter_width_px"] = width;
+    const fs::path d = tmp("point_sampled");
+    render_scene(s, d, {});
+    const Image rgb = read_image(d / "rgb.exr", ReadOptions{{"R", "G", "B"}});
+    const Image z = read_image(d / "depth.exr", ReadOptions{{"Z"}});
+    ASSERT_GE(z.at(0, 0), 1e9f);
+    int background = 0, blended = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (z.at(x, y) < 1e9f) continue;
+        ++background;
+        bool same = true;
+        for (int c = 0; c < 3; ++c) same = same && std::abs(rgb.at(x, y, c) - rgb.at(0, 0, c)) <= 1e-5f;
+        blended += !same;
+      }
+    EXPECT_GT(background, w * h / 4);
+    if (width < 0.1) {
+      EXPECT_EQ(blended, 0) << "background pixels that hold some of the sphere";
+    } else {
+      blended_at_default = blended;
+    }
+    fs::remove_all(d);
+  }
+  EXPECT_GT(blended_at_default, 10);  // the test can fail: a wide filter does blend
+}
+
 TEST(Render, EmissivePatchComesOutAtItsLinearRadiance) {
   if (!have_blender()) GTEST_SKIP() << "blender not installed";
   json s = base("emissive", 16, 8);
@@ -178,7 +217,9 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
                                           std::tuple{"denoise_filter", json{{"radius", 3}}, "denoise_filter.radius"},
                                           std::tuple{"denoise_filter", json(3), "denoise_filter"},
                                           std::tuple{"adaptive_threshold", json(2.0), "adaptive_threshold"},
-                                          std::tuple{"light_passes", json("yes"), "light_passes"}}) {
+                                          std::tuple{"light_passes", json("yes"), "light_passes"},
+                                          std::tuple{"filter_width_px", json(0.0), "filter_width_px"},
+                                          std::tuple{"filter_width_px", json("wide"), "filter_width_px"}}) {
     json b = base("plane", 8, 8);
     b["distance_m"] = 1.0;
     b[key] = value;
@@ -193,6 +234,10 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
   const json spec = preset_scene_spec(render_preset("quick"), simulate::load_camera("thesis-kowa"), 0, 1, {});
   EXPECT_EQ(spec["denoise_filter"]["diameter_px"], DenoiseOptions{}.diameter_px);
   EXPECT_EQ(denoise_options_of(spec).depth_weight, DenoiseOptions{}.depth_weight);
+  EXPECT_EQ(spec["filter_width_px"], 0.01);  // point sampling unless asked otherwise
+  RenderOptions wide;
+  wide.filter_width_px = 1.5;
+  EXPECT_EQ(preset_scene_spec(render_preset("quick"), simulate::load_camera("thesis-kowa"), 0, 1, wide)["filter_width_px"], 1.5);
   DenoiseOptions other;
   other.diameter_px = 5;
   other.sigma_space_px = 1.5;

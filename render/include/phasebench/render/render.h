@@ -19,6 +19,10 @@ struct RenderPreset {
   int width = 256, height = 128, samples = 16, objects = 12;
   double fov_deg = 40;  // render camera's horizontal field of view ("dataset" view); 0: the coded camera's own
   int guide_samples = 0;  // samples of the albedo/normal guide pass (0: guides from the colour render)
+  // Cycles' pixel filter width. 0.01 px: every sample at the pixel's centre (point sampling, as the
+  // depth pass), so a pixel holds one surface and its albedo carries no sampling noise; the coded
+  // camera's PSF integrates the pixel area itself (camera psf.pixel_integration).
+  double filter_width_px = 0.01;
 };
 RenderPreset render_preset(const std::string& name);  // "quick", "tauagent" or "fcn"
 
@@ -30,6 +34,7 @@ struct RenderOptions {
   std::filesystem::path image_dir;  // photographic textures (default: default_texture_dirs(); evaluation-only folders are refused)
   int samples = 0;                  // > 0: overrides the preset's Cycles samples (a many-sample reference)
   int guide_samples = -1;           // >= 0: overrides the preset's guide-pass samples
+  double filter_width_px = 0;       // > 0: overrides the preset's pixel filter width
   long long render_seed = -1;       // >= 0: Cycles' sampling seed, the scene unchanged (noise measurements)
   bool physical_view = false;       // render through the coded camera itself (its 4.6 deg view), not the preset's fov_deg
   double adaptive_threshold = 0;    // > 0: Cycles' adaptive sampling, `samples` the most a pixel gets
