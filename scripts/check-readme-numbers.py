@@ -188,6 +188,19 @@ def denoise_sweep(row, field, report="reports/render/denoise/results.json"):
     return lambda: load(report)["settings"][row][field]["all"]
 
 
+def shift_row(dataset, method, metric):
+    for r in load("reports/render/point-sampling-shift/shift.json")["rows"]:
+        if (r["dataset"], r["method"], r["metric"]) == (dataset, method, metric):
+            return r
+    raise KeyError(f"{dataset}/{method}/{metric}")
+
+
+def shift_rows(metric, restoration=False):
+    """The changes of one metric over the shift's rows (restoration: PSNR rows but the ceiling's)."""
+    return [r["change"] for r in load("reports/render/point-sampling-shift/shift.json")["rows"]
+            if r["metric"] == metric and not (restoration and r["method"] == "diffraction-ceiling")]
+
+
 def cross_truth(frames, reference, field):
     """reports/render/noise/cross_truth.json: one kind of frame against one reference (all pixels, or the finest texture band)."""
     def f():
@@ -403,6 +416,18 @@ CHECKS = [
     (r"the FCN reads Ψ to MAD ([\d.]+) \(fixed mask; ([\d.]+) discrete / ([\d.]+)\ncontinuous with the learned mask",
      [lbm("render-quick", "fcn-fixed-mask", "mad_psi"), lbm("render-quick-fcn", "fcn-discrete", "mad_psi"), lbm("render-quick-fcn", "fcn", "mad_psi")],
      [0.05] * 3),
+    # The point-sampling shift of the rendered leaderboard rows (reports/render/point-sampling-shift/shift.json).
+    (r"restoration PSNR ([\d.]+)–([\d.]+) dB lower and SSIM ([\d.]+)–([\d.]+) lower, the diffraction\nceiling ([\d.]+) dB lower \(([\d.]+) → ([\d.]+) dB\), the raw input ([\d.]+) dB",
+     [lambda: -max(shift_rows("psnr_db", restoration=True)), lambda: -min(shift_rows("psnr_db", restoration=True)),
+      lambda: -max(shift_rows("ssim")), lambda: -min(shift_rows("ssim")),
+      lambda: -shift_row("render-quick", "diffraction-ceiling", "psnr_db")["change"],
+      lambda: shift_row("render-quick", "diffraction-ceiling", "psnr_db")["committed"],
+      lambda: shift_row("render-quick", "diffraction-ceiling", "psnr_db")["point_sampled"],
+      lambda: -shift_row("render-quick", "demosaic", "psnr_db")["change"]], [0.005] * 8),
+    (r"learned mask ([\d.]+) → ([\d.]+), fixed ([\d.]+) → ([\d.]+): the blur cues",
+     [lambda: shift_row("render-quick-fcn", "fcn", "mad_psi")["committed"], lambda: shift_row("render-quick-fcn", "fcn", "mad_psi")["point_sampled"],
+      lambda: shift_row("render-quick", "fcn-fixed-mask", "mad_psi")["committed"],
+      lambda: shift_row("render-quick", "fcn-fixed-mask", "mad_psi")["point_sampled"]], [0.0005] * 4),
     # The aggregation window (scripts/aggregation-window.sh -> reports/sparse-aggregation-window/leaderboard.json).
     (r"OMP ([\d.]+) → ([\d.]+) dB at σ 2.5 px \(1.5 px: ([\d.]+)\), LISTA T = 4 ([\d.]+) → ([\d.]+) and T = 8 ([\d.]+) → ([\d.]+) at\nσ 2 px",
      [(lambda m: lambda: lb_entry(load("reports/sparse-aggregation-window/leaderboard.json"), "heldout2-set", m)["metrics"]["psnr_db"]["mean"])(m)
