@@ -456,8 +456,8 @@ CHECKS = [
      [denoise_sweep(0, f, "reports/render/denoise-filter1.5/results.json") for f in ("noise_dn", "systematic_rms_dn", "error_rms_dn")],
      [0.005] * 3),
     (r"`reports/render/noise-filter1.5/`: ([\d.]+), edges ([\d.]+)\)",
-     [lambda: load("reports/render/noise-filter1.5/noise.json")["tauagent_vs_second_seed_mean"][r] for r in ("all",)] +
-     [lambda: load("reports/render/noise-filter1.5/noise.json")["tauagent_vs_second_seed_mean"]["edges"]], [0.005] * 2),
+     [(lambda r: lambda: load("reports/render/noise-filter1.5/noise.json")["tauagent_vs_second_seed_mean"][r])(r) for r in ("all", "edges")],
+     [0.005] * 2),
     (r"point-sampled frames against the point-sampled reference ([\d.]+) / ([\d.]+) / ([\d.]+), ([\d.]+);\n"
      r"1.5 px frames against the 1.5 px reference ([\d.]+) / ([\d.]+) / ([\d.]+), ([\d.]+); crossed, the 1.5 px frames score\n"
      r"([\d.]+) DN and keep ([\d.]+) of the finest band of the point-sampled truth, the point-sampled ones ([\d.]+) DN",
