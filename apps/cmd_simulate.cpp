@@ -22,6 +22,7 @@ void register_simulate(CLI::App& app) {
     double background_m = 1e9;
     bool no_noise = false, raw_exr = false, continuous_psi = false;
     double psf_tolerance = 0;
+    int occlusion_group = 1;
   };
   auto a = std::make_shared<A>();
   auto* c = app.add_subcommand("simulate", "Image an all-in-focus RGB + depth (or Psi) through the coded camera: raw mosaic, coded RGB, truth");
@@ -44,6 +45,11 @@ void register_simulate(CLI::App& app) {
   c->add_option("--psf-basis-tolerance", a->psf_tolerance,
                  "Linear model through the low-rank PSF basis: the bound on every bin's kernel error (L1), e.g. 1e-4; 0 = exact kernels")
       ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  c->add_option("--occlusion-group", a->occlusion_group,
+                 "Occlusion model: resolve occlusion between groups of this many adjacent Psi bins, linear inside each "
+                 "(faster, approximate; README \"Speed\"); 1 = the exact model")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   c->add_flag("--continuous-psi", a->continuous_psi, "With the basis: image every pixel at its unquantised Psi (no 0.1 steps)");
   c->add_flag("--no-noise", a->no_noise, "Clip and quantise only");
@@ -95,6 +101,9 @@ void register_simulate(CLI::App& app) {
         throw UsageError("--psf-basis-tolerance: expected a number in [0, 0.5], got " + std::to_string(a->psf_tolerance));
       co.imaging.lowrank_tolerance = a->psf_tolerance;
       co.imaging.continuous_psi = a->continuous_psi;
+      co.imaging.occlusion_group_bins = a->occlusion_group;
+      if (a->occlusion_group > 1 && co.imaging.model != BlurModel::Occlusion)
+        throw UsageError("--occlusion-group: groups the occlusion model's layers; the linear model has none (drop --model linear)");
       if (a->psf_tolerance > 0 && co.imaging.model != BlurModel::Linear)
         throw UsageError("--psf-basis-tolerance: the low-rank PSF basis serves the linear model only (add --model linear)");
       if (a->continuous_psi && !(a->psf_tolerance > 0))

@@ -250,6 +250,17 @@ def size_speed(model, quarter_mp):
     return get
 
 
+def grouped(g, scene, key, threads=1):
+    """reports/imaging/speed/bench_imaging_grouped.json: a BM_RealDepthGrouped counter, its time (ms) or
+    its time over the linear model's (BM_RealDepth, automatic algorithm) at the same thread count."""
+    def get():
+        rows = load("reports/imaging/speed/bench_imaging_grouped.json")["benchmarks"]
+        row = next(r for r in rows if r["name"].startswith(f"BM_RealDepthGrouped/group_bins:{g}/threads:{threads}/scene:{scene}/"))
+        lin = next(r for r in rows if r["name"].startswith(f"BM_RealDepth/occlusion:0/algorithm:0/threads:{threads}/scene:{scene}/"))
+        return row["real_time"] / lin["real_time"] if key == "ratio" else row[key]
+    return get
+
+
 def ltd(pair, key="mean_db", index=None):
     """reports/lista/training-data: a paired difference's mean or an end of its interval."""
     def get():
@@ -741,6 +752,10 @@ CHECKS = [
       t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db"),
       lambda: t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8", "raw-demosaiced", "psnr_db")()],
      [0.005, 0.05, 0.005, 0.05]),
+    (r"\| error of G = 10: max / peak, missed \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \|",
+     [grouped(10, s, k) for s in range(5) for k in ("max_err", "missed")], [0.00005, 0.0005] * 5),
+    (r"\| G = 10 \(Ψ 1.0\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \|",
+     [f for s in range(5) for f in (grouped(10, s, "real_time"), grouped(10, s, "ratio"))], [0.5, 0.05] * 5),
 ]
 
 

@@ -59,6 +59,7 @@ def main():
             ["simulate", "--rgb", f"{D}/rgb.png", "--psi", v, "--out", f"{o}/s"],
             ["simulate", "--rgb", f"{D}/rgb.png", "--depth", depth, "--background-m", v, "--out", f"{o}/s"],
             ["simulate", "--rgb", f"{D}/rgb.png", "--psi", "2", "--model", "linear", "--psf-basis-tolerance", v, "--out", f"{o}/s"],
+            ["simulate", "--rgb", f"{D}/rgb.png", "--depth", depth, "--occlusion-group", v, "--out", f"{o}/s"],
             ["restore", "--method", "omp", "--raw", raw, "--out", f"{o}/r.png", "--stride", v],
             ["restore", "--method", "omp", "--raw", raw, "--out", f"{o}/r.png", "--max-atoms", v],
             ["restore", "--method", "omp", "--raw", raw, "--out", f"{o}/r.png", "--psis", v],

@@ -158,6 +158,51 @@ static void BM_RealDepthLowRank(benchmark::State& st) {
 BENCHMARK(BM_RealDepthLowRank)->ArgsProduct({{3, 4, 5}, {0, 1}, {1, 2}, {0, 1, 2, 3, 4}})
     ->ArgNames({"tolerance_digits", "continuous", "threads", "scene"})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
 
+// The grouped occlusion model (ImagingOptions::occlusion_group_bins = G; G = 1 is the exact model)
+// on the real depth maps, with its error beside its time: against the exact occlusion model, the
+// largest difference over the peak (max_err) and the RMS difference as a share of the linear
+// model's RMS difference from the exact one (missed: 0 = the exact model, 1 = no better than linear).
+static void BM_RealDepthGrouped(benchmark::State& st) {
+  set_thread_count(int(st.range(1)));
+  const int which = int(st.range(2));
+  const RealScene& sc = real_scene(which);
+  struct Truth {
+    Image exact, linear;
+  };
+  static Truth truth[5];
+  static std::once_flag once[5];
+  std::call_once(once[which], [&] {
+    PsfCache cache(optics());
+    ImagingOptions o;
+    truth[which].exact = form_coded_image(sc.rgb, sc.map, cache, o);
+    o.model = BlurModel::Linear;
+    truth[which].linear = form_coded_image(sc.rgb, sc.map, cache, o);
+  });
+  PsfCache psfs(optics());  // its own, as BM_RealDepth: the spectra cache holds this case's tile size
+  ImagingOptions opt;
+  opt.occlusion_group_bins = int(st.range(0));
+  ImagingStats stats;
+  const Image got = form_coded_image(sc.rgb, sc.map, psfs, opt, &stats);
+  for (auto _ : st) benchmark::DoNotOptimize(form_coded_image(sc.rgb, sc.map, psfs, opt, &stats));
+  double worst = 0, peak = 0, se = 0, sl = 0;
+  const Truth& t = truth[which];
+  for (std::size_t i = 0; i < got.data.size(); ++i) {
+    const double d = double(got.data[i]) - t.exact.data[i], l = double(t.linear.data[i]) - t.exact.data[i];
+    worst = std::max(worst, std::fabs(d));
+    peak = std::max(peak, double(std::fabs(sc.rgb.data[i])));
+    se += d * d;
+    sl += l * l;
+  }
+  st.counters["max_err"] = worst / peak;
+  st.counters["missed"] = sl > 0 ? std::sqrt(se / sl) : 0.0;
+  st.counters["transforms"] = double(stats.tile_transforms);
+  st.counters["tile_px"] = stats.tile_px;
+  st.counters["scattered"] = double(stats.scattered_pixels);
+  st.SetLabel("group " + std::to_string(opt.occlusion_group_bins) + ", " + stats.algorithm + ", " + scene_name(which));
+}
+BENCHMARK(BM_RealDepthGrouped)->ArgsProduct({{1, 2, 5, 10, 20, 1000}, {1, 2}, {0, 1, 2, 3, 4}})
+    ->ArgNames({"group_bins", "threads", "scene"})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(0.5);
+
 // Time against image size (0.25-4 MP): the outdoor depth map and texture resampled (nearest) to the
 // size; model 0 linear, 1 occlusion (automatic algorithm), 2 linear through the low-rank basis (1e-4); 2 threads.
 static void BM_RealDepthSize(benchmark::State& st) {

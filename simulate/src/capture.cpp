@@ -84,6 +84,8 @@ nlohmann::json write_capture(const std::filesystem::path& dir, const Capture& ca
     meta["imaging"].update({{"algorithm", cap.stats.algorithm}, {"psf_basis_tolerance", opt.imaging.lowrank_tolerance},
                             {"continuous_psi", opt.imaging.continuous_psi}, {"psf_basis_components", cap.stats.lowrank_components},
                             {"psf_basis_bound_l1", cap.stats.lowrank_bound}});
+  if (opt.imaging.occlusion_group_bins > 1 && opt.imaging.model == BlurModel::Occlusion)
+    meta["imaging"].update({{"algorithm", cap.stats.algorithm}, {"occlusion_group_bins", opt.imaging.occlusion_group_bins}});
   if (opt.record_timings)
     meta["timings_s"] = {{"psf", cap.stats.psf_seconds}, {"blur", cap.stats.blur_seconds}, {"sensor", cap.sensor_seconds}};
   for (auto it = extra.begin(); it != extra.end(); ++it) meta[it.key()] = it.value();

@@ -94,6 +94,9 @@ DatasetSpec parse_dataset_spec(const json& j) {
   s.noise = f.boolean("noise", true);
   s.psf_basis_tolerance = f.number("psf_basis_tolerance", 0, 0.5, 0.0);
   s.continuous_psi = f.boolean("continuous_psi", false);
+  s.occlusion_group_bins = f.integer("occlusion_group_bins", 1, 1000, 1);
+  if (s.occlusion_group_bins > 1 && s.model != BlurModel::Occlusion)
+    config_fail("occlusion_group_bins", "groups the occlusion model's layers; the linear model has none");
   if (s.psf_basis_tolerance > 0 && s.model != BlurModel::Linear)
     config_fail("psf_basis_tolerance", "the low-rank PSF basis serves the linear model only: set \"model\": \"linear\"");
   if (s.continuous_psi && !(s.psf_basis_tolerance > 0))
@@ -123,6 +126,7 @@ DatasetSpec parse_dataset_spec(const json& j) {
             {"sources", source_names}};
   if (s.psf_basis_tolerance > 0) r["psf_basis_tolerance"] = s.psf_basis_tolerance;  // only when set: older specs keep their identity
   if (s.continuous_psi) r["continuous_psi"] = true;
+  if (s.occlusion_group_bins > 1) r["occlusion_group_bins"] = s.occlusion_group_bins;  // only when set, as above
   // A camera file (not a preset), e.g. a learned FCN mask, can be rewritten under the same name: its
   // content is part of the set's identity, so a set imaged with an older mask is never reused.
   if (camera_json.is_string() && fs::is_regular_file(camera_json.get<std::string>())) r["camera_config"] = s.camera.to_json();
@@ -272,6 +276,7 @@ json capture_item(const fs::path& dir, const Image& rgb, const PsiMap& map, cons
   co.imaging.model = s.model;
   co.imaging.lowrank_tolerance = s.psf_basis_tolerance;
   co.imaging.continuous_psi = s.continuous_psi;
+  co.imaging.occlusion_group_bins = s.occlusion_group_bins;
   co.noise = noise;
   co.record_timings = false;
   Sensor sensor = optics.config().sensor;
@@ -533,6 +538,7 @@ void build_patch_unit(const DatasetSpec& s, const Optics& optics, PsfCache& psfs
     io.model = s.model;
     io.lowrank_tolerance = s.psf_basis_tolerance;
     io.continuous_psi = s.continuous_psi;
+    io.occlusion_group_bins = s.occlusion_group_bins;
     for (std::size_t j = 0; j < pos.size(); ++j) {
       for (int q = 0; q < 4; q += 4 / s.rotations) {
         const Image c = rotate90(crop(src, pos[j].first, pos[j].second, P, P), q);

@@ -395,6 +395,7 @@ struct TilePlan {
   int tile = 0, nx = 0, ny = 0, tiles_x = 0, tiles_y = 0, pad = 0;
   double cost = 0;
   std::vector<std::vector<std::pair<int, int>>> bins;  // per tile: (bin, pixels), bins ascending
+  std::vector<int> group_ref;  // grouped occlusion model: per group of bins, the bin whose kernel blurs C_{<g}
   // Canvas rectangles: the pixels a tile reads and the region it writes.
   Rect input(int i, const Canvas& cv) const {
     const int tx = i % tiles_x, ty = i / tiles_x;
@@ -436,7 +437,17 @@ TilePlan plan_tiles(const Canvas& cv, int T, int nbins, const ImagingOptions& op
     // Per transform also ~1 unit of copying, masking and multiply-adds over the spectrum.
     // Occlusion: per bin 4 forward and 9 inverse transforms, 2 inverses fewer for the back and
     // the front bin of the tile; one bin: 3 + 3.
-    if (!p.overlap_add) {
+    if (!p.overlap_add && opt.occlusion_group_bins > 1) {
+      // Grouped: per bin the mask and colour forwards (4), per group 9 inverses (back 6) and the
+      // cumulative's forward (not for the front group).
+      const int G = opt.occlusion_group_bins;
+      for (std::size_t k = 0; k < present.size(); ++k) {
+        const int n = present[k].second;
+        p.cost += n <= 4 * opt.scatter_max_pixels ? 6.0 * n * kernel_area * 0.2 : 4 * 1.15 * unit;
+        const bool first = k == 0 || present[k - 1].first / G != present[k].first / G;
+        if (first) p.cost += ((k == 0 ? 6 : 9) + 1) * 1.15 * unit;
+      }
+    } else if (!p.overlap_add) {
       if (present.size() == 1) p.cost += 6.5 * unit;
       for (std::size_t k = 0; present.size() > 1 && k < present.size(); ++k) {
         const bool end = k == 0 || k + 1 == present.size();
@@ -720,6 +731,115 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
   return blk;
 }
 
+// One overlap-save tile of the grouped occlusion model (ImagingOptions::occlusion_group_bins = G > 1):
+// the occlusion model with occlusion resolved between groups of G adjacent Psi bins, each group
+// linear inside: for groups g back to front, L_g = sum_{b in g} h_b * (I M_b), A_g = sum h_b * M_b,
+// E_g = A_g + h_{ref(g)} * C_{<g} (C_{<g}: the masks of the groups behind g; ref(g): the group's
+// occupied bin nearest its middle), out = L_g / E_g + (1 - A_g / E_g) out. G = 1 is the exact model;
+// uniform radiance stays uniform for any G (L_g = c A_g); one group is the normalised linear model
+// L / A. Cost per bin: the colour and mask forward transforms, products summed in the frequency
+// domain; per group and channel three inverses (two for the back group).
+Block grouped_occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs, const ImagingOptions& opt,
+                             FftWorkspace& ws, TileStats& st) {
+  Block blk;
+  blk.region = plan.output(i, cv);
+  const Rect win = plan.input(i, cv);
+  const auto& present = plan.bins[std::size_t(i)];
+  const auto px = bucket(cv, win, present);
+  const std::size_t ns = ws.spectrum_size();
+  const int rw = blk.region.w(), rh = blk.region.h(), nc = cv.channels, nx = ws.nx(), ny = ws.ny();
+  const int G = opt.occlusion_group_bins;
+  enum { kColour = 0, kMask = 1, kCum = 2, kProduct = 3 };
+  std::complex<float>* cum = ws.spectrum(kCum);
+  std::fill(cum, cum + ns, std::complex<float>(0, 0));
+  const std::size_t nch = static_cast<std::size_t>(nc);
+  std::vector<std::vector<std::complex<float>>> lacc(nch, std::vector<std::complex<float>>(ns)), aacc = lacc;
+  std::vector<std::vector<double>> sl(nch), sa(nch);
+  blk.value.assign(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
+  std::vector<float> value(std::size_t(rw) * rh), ba(value.size()), be(value.size());
+  auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane, bool clear) {
+    float* re = ws.real();
+    if (clear) std::fill(re, re + ws.real_size(), 0.0f);
+    for (const std::uint32_t q : pixels) {
+      const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+      re[std::size_t(qy - win.y0) * nx + (qx - win.x0)] = plane ? plane[q] : 1.0f;
+    }
+  };
+  // The region lies `pad` inside the window: transform index (x - win.x0, y - win.y0), no wrap.
+  auto inverse_of = [&](const std::complex<float>* spec, const std::vector<double>& spatial, std::vector<float>& dst) {
+    std::copy_n(spec, ns, ws.spectrum(kProduct));
+    ws.inverse(kProduct);
+    for (int y = 0; y < rh; ++y) {
+      const float* row = ws.real() + std::size_t(y + blk.region.y0 - win.y0) * nx + (blk.region.x0 - win.x0);
+      for (int x = 0; x < rw; ++x) dst[std::size_t(y) * rw + x] = float(double(row[x]) + spatial[std::size_t(y) * rw + x]);
+    }
+  };
+  const std::size_t scatter_max = std::size_t(4) * std::size_t(std::max(0, opt.scatter_max_pixels));
+  for (std::size_t k0 = 0; k0 < present.size();) {
+    const int g = present[k0].first / G;
+    std::size_t k1 = k0;
+    while (k1 < present.size() && present[k1].first / G == g) ++k1;
+    const bool back = k0 == 0, front = k1 == present.size();
+    for (int c = 0; c < nc; ++c) {
+      std::fill(lacc[std::size_t(c)].begin(), lacc[std::size_t(c)].end(), std::complex<float>(0, 0));
+      std::fill(aacc[std::size_t(c)].begin(), aacc[std::size_t(c)].end(), std::complex<float>(0, 0));
+      sl[std::size_t(c)].assign(value.size(), 0.0);
+      sa[std::size_t(c)].assign(value.size(), 0.0);
+    }
+    for (std::size_t k = k0; k < k1; ++k) {
+      const int b = present[k].first;
+      if (px[k].size() <= scatter_max) {
+        st.scattered += (long long)px[k].size();
+        for (int c = 0; c < nc; ++c) {
+          const Kernel& kr = psfs.kernels(b)[std::size_t(c)];
+          scatter(cv, px[k], cv.plane(c), kr, blk.region, sl[std::size_t(c)].data());
+          scatter(cv, px[k], nullptr, kr, blk.region, sa[std::size_t(c)].data());
+        }
+        continue;
+      }
+      load(px[k], nullptr, true);
+      ws.forward(kMask);
+      ++st.transforms;
+      for (int c = 0; c < nc; ++c) {
+        const auto spec = psfs.spectrum(b, c, nx, ny);
+        multiply_add(aacc[std::size_t(c)].data(), ws.spectrum(kMask), spec->data(), ns);
+        load(px[k], cv.plane(c), false);  // the same pixels: overwrite the mask's ones
+        ws.forward(kColour);
+        multiply_add(lacc[std::size_t(c)].data(), ws.spectrum(kColour), spec->data(), ns);
+      }
+    }
+    const int ref = plan.group_ref[std::size_t(g)];
+    for (int c = 0; c < nc; ++c) {
+      if (!back) {  // E_g's spectrum: A_g + H_ref C_{<g}
+        const auto href = psfs.spectrum(ref, c, nx, ny);
+        std::complex<float>* e = ws.spectrum(kColour);
+        std::copy_n(aacc[std::size_t(c)].data(), ns, e);
+        multiply_add(e, cum, href->data(), ns);
+        inverse_of(e, sa[std::size_t(c)], be);
+      }
+      inverse_of(lacc[std::size_t(c)].data(), sl[std::size_t(c)], value);
+      inverse_of(aacc[std::size_t(c)].data(), sa[std::size_t(c)], ba);
+      const std::vector<float>& e_of = back ? ba : be;
+      std::vector<float>& o = blk.value[std::size_t(c)];
+      for (std::size_t j = 0; j < value.size(); ++j) {
+        const float e = e_of[j];
+        if (e > float(opt.min_blurred_alpha)) o[j] = value[j] / e + (1.0f - std::clamp(ba[j] / e, 0.0f, 1.0f)) * o[j];
+      }
+    }
+    if (!front) {  // the group's masks join the cumulative: one forward transform
+      float* re = ws.real();
+      std::fill(re, re + ws.real_size(), 0.0f);
+      for (std::size_t k = k0; k < k1; ++k) load(px[k], nullptr, false);
+      ws.forward(kMask);
+      ++st.transforms;
+      const std::complex<float>* m = ws.spectrum(kMask);
+      for (std::size_t j = 0; j < ns; ++j) cum[j] += m[j];
+    }
+    k0 = k1;
+  }
+  return blk;
+}
+
 void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, const ImagingOptions& opt, Image& out,
                TileStats& total) {
   const int n = plan.tiles_x * plan.tiles_y;
@@ -756,8 +876,9 @@ void run_tiles(const Canvas& cv, const TilePlan& plan, int W, PsfCache& psfs, co
       for (int j = 0; j < m; ++j) {
         try {
           if (!ws) ws = std::make_unique<FftWorkspace>(plan.nx, plan.ny);
-          blocks[std::size_t(j)] = plan.overlap_add ? linear_tile(cv, plan, b0 + j, psfs, opt, *ws, mine)
-                                                    : occlusion_tile(cv, plan, b0 + j, psfs, opt, *ws, mine);
+          blocks[std::size_t(j)] = plan.overlap_add                  ? linear_tile(cv, plan, b0 + j, psfs, opt, *ws, mine)
+                                   : opt.occlusion_group_bins > 1 ? grouped_occlusion_tile(cv, plan, b0 + j, psfs, opt, *ws, mine)
+                                                                  : occlusion_tile(cv, plan, b0 + j, psfs, opt, *ws, mine);
         } catch (...) {
 #pragma omp critical
           err = std::current_exception();
@@ -1077,6 +1198,8 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     return out;
   }
   if (rgb.channels > FftWorkspace::kSlots - 4) throw UsageError("coded image: too many channels");
+  if (opt.occlusion_group_bins < 1)
+    throw UsageError("coded image: occlusion_group_bins must be at least 1, got " + std::to_string(opt.occlusion_group_bins));
   const auto t0 = Clock::now();
   const std::vector<int> bins = map.occupied_bins();
   psfs.prepare(bins);
@@ -1140,7 +1263,21 @@ Image form_coded_image(const Image& rgb, const PsiMap& map, PsfCache& psfs, cons
     for (auto& p : plans)
       if (best.cost < 0 || p.cost < best.cost) best = std::move(p);
   }
-  const bool use_tiles = best.cost >= 0 && (opt.algorithm == ImagingAlgorithm::Tiles || best.cost < cost_layers);
+  const bool grouped = occl_model && opt.occlusion_group_bins > 1;
+  if (grouped && opt.algorithm == ImagingAlgorithm::Layers)
+    throw UsageError("coded image: the grouped occlusion model (occlusion_group_bins > 1) runs on the tiles algorithm only");
+  const bool use_tiles = best.cost >= 0 && (opt.algorithm == ImagingAlgorithm::Tiles || grouped || best.cost < cost_layers);
+  if (grouped) {
+    // Per group, the occupied bin nearest its middle (frame-wide, so every tile agrees; its kernel
+    // fits the padding).
+    const int G = opt.occlusion_group_bins;
+    best.group_ref.assign(std::size_t(nb / G + 1), -1);
+    for (int b : bins) {
+      int& r = best.group_ref[std::size_t(b / G)];
+      const double mid = (b / G) * G + (G - 1) / 2.0;
+      if (r < 0 || std::fabs(b - mid) < std::fabs(r - mid)) r = b;
+    }
+  }
   if (use_tiles) {
     Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
     TileStats ts;

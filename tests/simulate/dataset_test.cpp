@@ -121,6 +121,11 @@ TEST(DatasetSpec, ErrorsNameTheField) {
             std::string::npos);
   EXPECT_EQ(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"model", "linear"}, {"psf_basis_tolerance", 1e-4}, {"continuous_psi", true}}),
             "no error");
+  // The grouped occlusion model: occlusion model only, a group of 1 ... 1000 bins.
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"model", "linear"}, {"occlusion_group_bins", 10}}).find("occlusion_group_bins"),
+            std::string::npos);
+  EXPECT_NE(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"occlusion_group_bins", 0}}).find("occlusion_group_bins"), std::string::npos);
+  EXPECT_EQ(msg({{"kind", "uniform"}, {"sources", {"shared:kodak"}}, {"occlusion_group_bins", 10}}), "no error");
   // An empty source folder is an error naming it, not a set of 0 items.
   const fs::path empty = fresh_dir("empty-source");
   const DatasetSpec s = parse_dataset_spec({{"kind", "uniform"}, {"sources", {empty.string()}}, {"psi", {0}}});

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "phasebench/core/error.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/simulate/imaging.h"
 #include "phasebench/simulate/psi_map.h"
@@ -79,6 +80,53 @@ Image reference_occlusion(const Image& rgb, const PsiMap& m, PsfCache& psfs) {
               if (qb == b) l += h * rgb.at(sx, sy, c), a += h;
               if (qb <= b) e += h;
             }
+          if (e > 1e-6) o = l / e + (1 - std::clamp(a / e, 0.0, 1.0)) * o;
+        }
+        out.at(x, y, c) = float(o);
+      }
+  return out;
+}
+
+// The grouped occlusion model (ImagingOptions::occlusion_group_bins = G) by its definition, per
+// output pixel: occupied bins in groups floor(b / G); for each group g from far to near,
+// L = sum over the group's pixels q of h_{bin(q)}(p - q) I(q), A the same with I = 1,
+// E = A + sum over pixels q of the groups behind g of h_ref(g)(p - q), ref(g) the group's occupied
+// bin nearest its middle (ties: the lower), and out = L / E + (1 - A / E) out where E > 1e-6.
+Image reference_grouped(const Image& rgb, const PsiMap& m, PsfCache& psfs, int G) {
+  const std::vector<int> bins = m.occupied_bins();
+  std::vector<int> groups, refs;
+  for (int b : bins) {
+    const int g = b / G;
+    const double mid = g * G + (G - 1) / 2.0;
+    if (groups.empty() || groups.back() != g) groups.push_back(g), refs.push_back(b);
+    else if (std::fabs(b - mid) < std::fabs(refs.back() - mid)) refs.back() = b;
+  }
+  int R = 0;
+  for (int b : bins) R = std::max(R, psfs.radius(b));
+  auto h = [&](int bin, int c, int dx, int dy) {
+    const Kernel& k = psfs.kernels(bin)[std::size_t(c)];
+    const int r = k.size / 2;
+    return std::abs(dx) > r || std::abs(dy) > r ? 0.0 : double(k.at(dx + r, dy + r));
+  };
+  Image out(rgb.width, rgb.height, rgb.channel_names, 0.0f);
+  for (int c = 0; c < rgb.channels; ++c)
+    for (int y = 0; y < rgb.height; ++y)
+      for (int x = 0; x < rgb.width; ++x) {
+        double o = 0;
+        for (std::size_t gi = 0; gi < groups.size(); ++gi) {
+          double l = 0, a = 0, behind = 0;
+          for (int dy = -R; dy <= R; ++dy)
+            for (int dx = -R; dx <= R; ++dx) {
+              const int sx = mirror(x - dx, rgb.width), sy = mirror(y - dy, rgb.height);
+              const int qb = m.bin[std::size_t(sy) * rgb.width + sx];
+              if (qb / G == groups[gi]) {
+                const double w = h(qb, c, dx, dy);
+                l += w * rgb.at(sx, sy, c), a += w;
+              } else if (qb / G < groups[gi]) {
+                behind += h(refs[gi], c, dx, dy);
+              }
+            }
+          const double e = a + behind;
           if (e > 1e-6) o = l / e + (1 - std::clamp(a / e, 0.0, 1.0)) * o;
         }
         out.at(x, y, c) = float(o);
@@ -198,4 +246,67 @@ TEST(ImagingReference, TinyOddOneBinAndAllBins) {
   const PsiMap every = psi_map_from_psi(sym, psi);
   ASSERT_EQ(every.occupied_bins().size(), std::size_t(sym.psi_count()));
   check_all(sym, random_rgb(19, 17, 14), every, "all 141 bins 19x17");
+}
+
+// The grouped occlusion model's tiles against its definition: groups of 2, 3 and 7 bins and one
+// group holding every bin (the normalised linear model), on the layered, striped and scattered maps.
+TEST(ImagingReference, GroupedOcclusionMatchesItsDefinition) {
+  const CameraConfig cfg = coma_camera(11);
+  const Optics optics(cfg);
+  PsfCache psfs(optics);
+  struct Case {
+    std::string what;
+    Image rgb;
+    PsiMap map;
+  };
+  const std::vector<Case> cases = {
+      {"blocks 29x23", random_rgb(29, 23, 21), make_map(cfg, 29, 23, {-4, -3.9, 0, 0.2, 3.3, 8, 10}, Layout::Blocks, 22)},
+      {"stripes 31x19", random_rgb(31, 19, 23), make_map(cfg, 31, 19, {10, -2, -1.9, 5, 5.1}, Layout::Stripes, 24)},
+      {"scattered 23x21", random_rgb(23, 21, 25), make_map(cfg, 23, 21, {-4, -1.2, -1.1, 0.1, 2, 4.4, 6, 7.7, 9.9}, Layout::Scattered, 26)},
+  };
+  for (const Case& k : cases)
+    for (int G : {2, 3, 7, 1000}) {
+      const Image ref = reference_grouped(k.rgb, k.map, psfs, G);
+      for (const Algo& a : kAlgorithms) {
+        if (a.algorithm == ImagingAlgorithm::Layers) continue;
+        ImagingOptions o;
+        o.model = BlurModel::Occlusion;
+        o.algorithm = a.algorithm;
+        o.tile_px = a.tile;
+        o.scatter_max_pixels = a.scatter;
+        o.occlusion_group_bins = G;
+        ImagingStats st;
+        const Image got = form_coded_image(k.rgb, k.map, psfs, o, &st);
+        EXPECT_EQ(st.algorithm, "tiles") << k.what;
+        EXPECT_LT(max_rel_diff(got, ref), 1e-5) << k.what << ", G " << G << ", " << a.name;
+      }
+    }
+  // The definition itself: G = 1 is the exact occlusion model, and the grouped model differs from it.
+  const Case& k = cases[2];
+  EXPECT_LT(max_rel_diff(reference_grouped(k.rgb, k.map, psfs, 1), reference_occlusion(k.rgb, k.map, psfs)), 1e-6);
+  EXPECT_GT(max_rel_diff(reference_grouped(k.rgb, k.map, psfs, 7), reference_occlusion(k.rgb, k.map, psfs)), 1e-4);
+  ImagingOptions layers;
+  layers.algorithm = ImagingAlgorithm::Layers;
+  layers.occlusion_group_bins = 3;
+  EXPECT_THROW(form_coded_image(k.rgb, k.map, psfs, layers), UsageError);
+  layers.occlusion_group_bins = 0;
+  layers.algorithm = ImagingAlgorithm::Auto;
+  EXPECT_THROW(form_coded_image(k.rgb, k.map, psfs, layers), UsageError);
+}
+
+// Uniform radiance stays uniform through the grouped model (L_g = c A_g), as through the exact one.
+TEST(ImagingReference, GroupedOcclusionKeepsUniformRadianceUniform) {
+  const CameraConfig cfg = coma_camera(11);
+  const Optics optics(cfg);
+  PsfCache psfs(optics);
+  Image flat(41, 33, 3, 0.5f);
+  const PsiMap m = make_map(cfg, 41, 33, {-4, -2, 0, 0.3, 2, 4.4, 6, 8, 10}, Layout::Scattered, 31);
+  for (int G : {1, 4, 20}) {
+    ImagingOptions o;
+    o.occlusion_group_bins = G;
+    const Image got = form_coded_image(flat, m, psfs, o);
+    double worst = 0;
+    for (float v : got.data) worst = std::max(worst, std::fabs(double(v) - 0.5));
+    EXPECT_LT(worst, 2e-6) << "G " << G;
+  }
 }

@@ -40,6 +40,7 @@ struct DatasetSpec {
   BlurModel model = BlurModel::Occlusion;
   double psf_basis_tolerance = 0;  // > 0: the linear model through the low-rank PSF basis (psf_basis.h)
   bool continuous_psi = false;     // with the basis: unquantised Psi
+  int occlusion_group_bins = 1;    // occlusion model: > 1 groups adjacent bins (imaging.h, approximate)
   bool noise = true;
   double train_fraction = 0.8;  // per source folder, in sorted file order
   std::vector<std::filesystem::path> sources;  // resolved folders or files

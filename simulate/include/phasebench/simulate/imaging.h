@@ -87,6 +87,12 @@ struct ImagingOptions {
   int direct_max_kernel_px = 7;
   // Occlusion model: where the blurred cumulative alpha E_k is below this, layer k is absent.
   double min_blurred_alpha = 1e-6;
+  // Occlusion model: 1 resolves occlusion between every pair of Psi bins (the exact model); G > 1
+  // between groups of G adjacent bins (floor(bin / G)), each group blurred linearly inside and
+  // normalised as one layer (imaging.cpp, grouped_occlusion_tile): an approximation that keeps
+  // uniform radiance uniform, costs per bin about a third more transforms than the linear model
+  // instead of four times, and whose error against the exact model is measured, not bounded.
+  int occlusion_group_bins = 1;
   // Linear model through the low-rank PSF basis (psf_basis.h): 0 images with the exact kernel of
   // every bin; > 0 bounds every bin's kernel error in L1, so |out - exact| <= tolerance * max|I|.
   // Cost: per channel K full-frame transforms and one inverse, whatever the depth map holds.
