@@ -13,7 +13,7 @@ BASE=reports/ci/instructions-baseline.json
 OUT=out/ci
 mkdir -p "$OUT"
 rm -f "$OUT/instructions.json"
-for w in omp psf ssim lista imaging lowrank; do
+for w in omp psf ssim lista imaging grouped lowrank; do
   OPENBLAS_CORETYPE=Prescott "$PB" --log-level warn instructions --name "$w" --out "$OUT/instructions.json" -- "$K" "$w" > /dev/null
 done
 if [ "${1:-}" = "--update" ]; then

@@ -9,6 +9,8 @@
 //   lista LISTA forward pass, T = 4, code size 128, 4000 patches (random weights: every product is dense)
 //   imaging the coded image, tiled algorithm, linear and occlusion models, 192x96 with a per-pixel
 //           scattered map of 8 bins (kernels capped at 33 px)
+//   grouped the same map through the grouped occlusion model (groups of 30 bins, 64-px tiles)
+//   lowrank the linear model through the low-rank PSF basis (coarse Psi grid), frame and tiles
 //   --slow runs the workload twice (a deliberately slowed method, for the regress tests)
 #include <cstring>
 #include <iostream>
@@ -85,6 +87,24 @@ int main(int argc, char** argv) {
         o.tile_px = 64;
         check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
       }
+    } else if (w == "grouped") {
+      // The grouped occlusion model (occlusion_group_bins): the imaging workload's map (bins 0, 20,
+      // ..., 140) in groups of 30 bins, so most groups hold two bins, in 64-px tiles.
+      simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
+      cam.psf.max_kernel_px = 33;
+      const simulate::Optics optics(cam);
+      simulate::PsfCache psfs(optics);
+      Image rgb(192, 96, 3), psi(192, 96, 1);
+      std::uniform_real_distribution<float> u(0, 1);
+      std::uniform_int_distribution<int> pick(0, 7);
+      for (auto& v : rgb.data) v = u(g);
+      for (auto& v : psi.data) v = float(-4 + 2 * pick(g));
+      const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
+      simulate::ImagingOptions o;
+      o.model = simulate::BlurModel::Occlusion;
+      o.occlusion_group_bins = 30;
+      o.tile_px = 64;
+      check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
     } else if (w == "lowrank") {
       // The low-rank path: basis of a coarse Psi grid (29 bins, so building it does not swamp the
       // count), then the image with quantised and with continuous Psi over the whole frame, and
