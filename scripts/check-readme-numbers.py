@@ -261,6 +261,17 @@ def grouped(g, scene, key, threads=1):
     return get
 
 
+def pt60(label, key):
+    """reports/fcn/point-sampled-60: a model's continuous MAD (mad, lo, hi) or its change against the
+    reference, as printed (negated where the README writes the minus sign itself)."""
+    def get():
+        m = load("reports/fcn/point-sampled-60/comparison.json")["models"][label]
+        ch = m.get("change_vs_fixed-60-pt_percent", {})
+        return {"mad": lambda: m["mad_psi_continuous"], "lo": lambda: m["mad_psi_ci95"][0], "hi": lambda: m["mad_psi_ci95"][1],
+                "neg_change": lambda: -ch["mean"], "neg_change_lo": lambda: -ch["ci95"][0], "change_hi": lambda: ch["ci95"][1]}[key]()
+    return get
+
+
 def ltd(pair, key="mean_db", index=None):
     """reports/lista/training-data: a paired difference's mean or an end of its interval."""
     def get():
@@ -752,6 +763,11 @@ CHECKS = [
       t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db"),
       lambda: t2c("kodak-uniform-psi8", "wiener-told-psi", "psnr_db")() - t2c("kodak-uniform-psi8", "raw-demosaiced", "psnr_db")()],
      [0.005, 0.05, 0.005, 0.05]),
+    (r"scenes × 4 turns \*as point-sampled frames\* [\s\S]*?\): retrained ([\d.]+) \[([\d.]+), ([\d.]+)\], the filtered-frame model ([\d.]+) \[([\d.]+), ([\d.]+)\] Ψ, a change of\n−([\d.]+) % \[−([\d.]+), \+([\d.]+)\]",
+     [pt60("fixed-60-pt", "mad"), pt60("fixed-60-pt", "lo"), pt60("fixed-60-pt", "hi"),
+      pt60("fixed-60-filter1.5", "mad"), pt60("fixed-60-filter1.5", "lo"), pt60("fixed-60-filter1.5", "hi"),
+      pt60("fixed-60-filter1.5", "neg_change"), pt60("fixed-60-filter1.5", "neg_change_lo"), pt60("fixed-60-filter1.5", "change_hi")],
+     [0.005] * 6 + [0.05] * 3),
     (r"\| error of G = 10: max / peak, missed \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \|",
      [grouped(10, s, k) for s in range(5) for k in ("max_err", "missed")], [0.00005, 0.0005] * 5),
     (r"\| G = 10 \(Ψ 1.0\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \|",
