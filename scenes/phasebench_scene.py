@@ -270,8 +270,16 @@ GUIDE_SAMPLES = int(SPEC.get("guide_samples", 0))  # 0: the guides come from the
 # Pixel filter width: the presets ask 0.01 px (point sampling at the pixel centre: one surface per
 # pixel, an albedo pass without sampling noise; the coded camera's PSF integrates the pixel itself).
 FILTER = float(SPEC.get("filter_width_px", 1.5))
+# Depth from the colour render itself when that render is point-sampled: Cycles writes its depth
+# pass from each pixel's first sample only, which is the ray a 1-sample render at the same filter
+# and seed traces, so the pass is the separate depth render's bytes (measured: identical on quick
+# and tauagent frames; test Render.DepthFromThePointSampledColourRenderIsTheSeparateOnes) and the
+# separate render's 3-4 s a frame are saved. A wider filter jitters that first sample off the
+# pixel centre, so it keeps the separate render.
+DEPTH_PASS = SPEC.get("depth_pass", "colour" if FILTER <= 0.01 else "separate")
 t1 = time.time()
-render(SAMPLES, FILTER, [("rgb_render", "Image")] + ([] if GUIDE_SAMPLES else GUIDES) + LIGHT_PASSES)
+render(SAMPLES, FILTER, [("rgb_render", "Image")] + ([("depth_render", "Depth")] if DEPTH_PASS == "colour" else []) +
+       ([] if GUIDE_SAMPLES else GUIDES) + LIGHT_PASSES)
 T_RGB = time.time() - t1
 t3 = time.time()
 if GUIDE_SAMPLES:
@@ -281,11 +289,12 @@ if GUIDE_SAMPLES:
 T_GUIDES = time.time() - t3
 t2 = time.time()
 # Depth: one sample through each pixel centre (filter width ~0): one surface per pixel, no blend.
-render(1, 0.01, [("depth_render", "Depth")])
+if DEPTH_PASS == "separate":
+    render(1, 0.01, [("depth_render", "Depth")])
 T_DEPTH = time.time() - t2
 info.update({"blender_version": bpy.app.version_string, "seconds": {"build": T_BUILD, "render_rgb": T_RGB,
              "render_guides": T_GUIDES, "render_depth": T_DEPTH}, "samples": SAMPLES, "guide_samples": GUIDE_SAMPLES,
-             "depth_samples": 1,
+             "depth_samples": 1, "depth_pass": DEPTH_PASS,
              "adaptive_threshold": float(SPEC.get("adaptive_threshold", 0.0)), "background_depth": 1e10})
 with open(os.path.join(OUT, "scene_info.json"), "w") as f:
     json.dump(info, f, indent=1)

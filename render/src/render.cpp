@@ -71,6 +71,14 @@ void check_spec(const json& s) {
   if (s.contains("filter_width_px") && (!s["filter_width_px"].is_number() || !(s["filter_width_px"].get<double>() >= 0.01) ||
                                         s["filter_width_px"].get<double>() > 10))
     throw UsageError("scene spec.filter_width_px: a number in [0.01, 10] (Cycles' pixel filter width in pixels)");
+  if (s.contains("depth_pass")) {
+    if (!s["depth_pass"].is_string() || (s["depth_pass"] != "colour" && s["depth_pass"] != "separate"))
+      throw UsageError("scene spec.depth_pass: \"colour\" (the point-sampled colour render's own depth pass) or \"separate\" (a 1-sample depth render)");
+    const double fw = s.contains("filter_width_px") ? s["filter_width_px"].get<double>() : 1.5;
+    if (s["depth_pass"] == "colour" && fw > 0.01)
+      throw UsageError("scene spec.depth_pass: \"colour\" needs a point-sampled colour render (filter_width_px 0.01), got filter_width_px " +
+                       std::to_string(fw));
+  }
   if (s.contains("adaptive_threshold") && (!s["adaptive_threshold"].is_number() || !(s["adaptive_threshold"].get<double>() >= 0) ||
                                            s["adaptive_threshold"].get<double>() > 1))
     throw UsageError("scene spec.adaptive_threshold: a number in [0, 1] (0: off)");
@@ -346,7 +354,9 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
                {"clip_m", {spec.value("clip_start_m", 0.05), spec.value("clip_end_m", 1000.0)}},
                {"depth", {{"kind", "planar z (Cycles Depth pass)"}, {"units", "m"}, {"background_value", 1e10},
                           {"background_pixels", background},
-                          {"edge_rule", "separate 1-sample render with filter width 0.01 px: each pixel holds the depth of the surface at its centre"}}},
+                          {"edge_rule", info.value("depth_pass", "separate") == "colour"
+                                            ? "the point-sampled colour render's depth pass (each pixel's first sample, filter width 0.01 px): the depth of the surface at its centre"
+                                            : "separate 1-sample render with filter width 0.01 px: each pixel holds the depth of the surface at its centre"}}},
                {"files", {{"rgb.exr", "linear RGB (denoised and exposed as meta.post says)"}, {"albedo.exr", "albedo of the first surface (half float)"}, {"depth.exr", "Z in metres"}, {"preview.png", "sRGB (Standard)"},
                           {"spec.json", "the scene spec"}, {"log.txt", "Blender's log"}}}};
   if (camera) meta["psi"] = simulate::psi_summary(*camera, simulate::psi_map_from_depth(simulate::Optics(*camera), z));

@@ -131,6 +131,29 @@ TEST(Render, PointSampledPixelsHoldOneSurface) {
   EXPECT_GT(blended_at_default, 10);  // the test can fail: a wide filter does blend
 }
 
+// A point-sampled colour render's own depth pass (Cycles writes it from each pixel's first sample)
+// is the separate 1-sample depth render's bytes, on a furnished scene with edges everywhere, so the
+// presets take it from there and skip that render; its timing says so.
+TEST(Render, DepthFromThePointSampledColourRenderIsTheSeparateOnes) {
+  if (!have_blender()) GTEST_SKIP() << "blender not installed";
+  const auto cam = simulate::load_camera("thesis-kowa");
+  json s = preset_scene_spec(tiny_quick_preset(), cam, 0, 7, {});
+  ASSERT_EQ(s["filter_width_px"], 0.01);
+  const fs::path a = tmp("depth_colour"), b = tmp("depth_separate");
+  const json ma = render_scene(s, a, {}, &cam);
+  s["depth_pass"] = "separate";
+  const json mb = render_scene(s, b, {}, &cam);
+  EXPECT_EQ(ma["scene"]["depth_pass"], "colour");
+  EXPECT_EQ(mb["scene"]["depth_pass"], "separate");
+  const Image za = read_image(a / "depth.exr"), zb = read_image(b / "depth.exr");
+  EXPECT_EQ(za.data, zb.data);
+  int foreground = 0;
+  for (float v : za.data) foreground += v < 1e9f;
+  EXPECT_GT(foreground, int(za.data.size()) / 2);
+  EXPECT_EQ(ma["scene"]["seconds"]["render_depth"].get<double>() < 0.1, true) << ma["scene"]["seconds"].dump();
+  for (const auto& d : {a, b}) fs::remove_all(d);
+}
+
 TEST(Render, EmissivePatchComesOutAtItsLinearRadiance) {
   if (!have_blender()) GTEST_SKIP() << "blender not installed";
   json s = base("emissive", 16, 8);
@@ -219,7 +242,9 @@ TEST(Render, MissingBlenderAndBadSpecsGiveClearErrors) {
                                           std::tuple{"adaptive_threshold", json(2.0), "adaptive_threshold"},
                                           std::tuple{"light_passes", json("yes"), "light_passes"},
                                           std::tuple{"filter_width_px", json(0.0), "filter_width_px"},
-                                          std::tuple{"filter_width_px", json("wide"), "filter_width_px"}}) {
+                                          std::tuple{"filter_width_px", json("wide"), "filter_width_px"},
+                                          std::tuple{"depth_pass", json("both"), "depth_pass"},
+                                          std::tuple{"depth_pass", json("colour"), "depth_pass"}}) {  // the default 1.5 px filter
     json b = base("plane", 8, 8);
     b["distance_m"] = 1.0;
     b[key] = value;
