@@ -15,6 +15,7 @@
 #include <cstring>
 #include <iostream>
 #include <random>
+#include <vector>
 
 #include "phasebench/core/parallel.h"
 #include "phasebench/methods/lista/network.h"
@@ -28,7 +29,7 @@ using namespace phasebench;
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: instr_kernels omp|psf|ssim|lista|imaging|lowrank [--slow]\n";
+    std::cerr << "usage: instr_kernels omp|psf|ssim|lista|imaging|grouped|lowrank [--slow]\n";
     return 2;
   }
   set_thread_count(1);
@@ -69,7 +70,10 @@ int main(int argc, char** argv) {
       for (int l = 0; l < 4; ++l) net.theta.push_back(Eigen::VectorXf::Constant(128, 0.01f));
       net.decoder = random(192, 128, 0.1);
       check += double(lista::lista_forward(net, random(64, 4000, 0.1)).sum());
-    } else if (w == "imaging") {
+    } else if (w == "imaging" || w == "grouped") {
+      // One 192x96 frame with a per-pixel scattered map of bins 0, 20, ..., 140. imaging: the linear
+      // and the exact occlusion model; grouped: the grouped occlusion model (occlusion_group_bins) in
+      // groups of 30 bins, so most groups hold two bins. 64-px tiles.
       simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
       cam.psf.max_kernel_px = 33;
       const simulate::Optics optics(cam);
@@ -80,31 +84,14 @@ int main(int argc, char** argv) {
       for (auto& v : rgb.data) v = u(g);
       for (auto& v : psi.data) v = float(-4 + 2 * pick(g));
       const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
-      for (auto model : {simulate::BlurModel::Linear, simulate::BlurModel::Occlusion}) {
-        simulate::ImagingOptions o;
-        o.model = model;
+      std::vector<simulate::ImagingOptions> runs(w == "imaging" ? 2 : 1);
+      if (w == "imaging") runs[0].model = simulate::BlurModel::Linear;
+      else runs[0].occlusion_group_bins = 30;
+      for (simulate::ImagingOptions& o : runs) {
         o.algorithm = simulate::ImagingAlgorithm::Tiles;
         o.tile_px = 64;
         check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
       }
-    } else if (w == "grouped") {
-      // The grouped occlusion model (occlusion_group_bins): the imaging workload's map (bins 0, 20,
-      // ..., 140) in groups of 30 bins, so most groups hold two bins, in 64-px tiles.
-      simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");
-      cam.psf.max_kernel_px = 33;
-      const simulate::Optics optics(cam);
-      simulate::PsfCache psfs(optics);
-      Image rgb(192, 96, 3), psi(192, 96, 1);
-      std::uniform_real_distribution<float> u(0, 1);
-      std::uniform_int_distribution<int> pick(0, 7);
-      for (auto& v : rgb.data) v = u(g);
-      for (auto& v : psi.data) v = float(-4 + 2 * pick(g));
-      const simulate::PsiMap m = simulate::psi_map_from_psi(cam, psi);
-      simulate::ImagingOptions o;
-      o.model = simulate::BlurModel::Occlusion;
-      o.occlusion_group_bins = 30;
-      o.tile_px = 64;
-      check += double(simulate::form_coded_image(rgb, m, psfs, o).data[100]);
     } else if (w == "lowrank") {
       // The low-rank path: basis of a coarse Psi grid (29 bins, so building it does not swamp the
       // count), then the image with quantised and with continuous Psi over the whole frame, and

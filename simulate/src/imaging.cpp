@@ -439,7 +439,7 @@ TilePlan plan_tiles(const Canvas& cv, int T, int nbins, const ImagingOptions& op
     // the front bin of the tile; one bin: 3 + 3.
     if (!p.overlap_add && opt.occlusion_group_bins > 1) {
       // Grouped: per bin the mask and colour forwards (4), per group 9 inverses (back 6) and the
-      // cumulative's forward (not for the front group).
+      // cumulative's forward (the front group's, which is skipped, counted too: it is one unit).
       const int G = opt.occlusion_group_bins;
       for (std::size_t k = 0; k < present.size(); ++k) {
         const int n = present[k].second;
@@ -618,6 +618,19 @@ Block linear_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& psfs,
   return blk;
 }
 
+// Writes the given pixels (canvas offsets) into the transform buffer at their window position:
+// the plane's value, or 1 where plane is null; `clear` zeroes the buffer first.
+void load_pixels(FftWorkspace& ws, const Canvas& cv, const Rect& win, const std::vector<std::uint32_t>& pixels, const float* plane,
+                 bool clear) {
+  float* re = ws.real();
+  if (clear) std::fill(re, re + ws.real_size(), 0.0f);
+  const int nx = ws.nx();
+  for (const std::uint32_t q : pixels) {
+    const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
+    re[std::size_t(qy - win.y0) * nx + (qx - win.x0)] = plane ? plane[q] : 1.0f;
+  }
+}
+
 // One overlap-save tile of the occlusion model: bins back to front, each blurred colour and alpha
 // normalised by the blurred cumulative alpha E_b = h_b * (M_1 + ... + M_b) (its spectrum a running
 // sum), then composited front over back.
@@ -639,14 +652,7 @@ Block occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfCache& ps
   };
   blk.value.assign(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
   std::vector<float> value(std::size_t(rw) * rh), ba(value.size()), bc(value.size());
-  auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane) {
-    float* re = ws.real();
-    std::fill(re, re + ws.real_size(), 0.0f);
-    for (const std::uint32_t q : pixels) {
-      const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
-      re[std::size_t(qy - win.y0) * nx + (qx - win.x0)] = plane ? plane[q] : 1.0f;
-    }
-  };
+  auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane) { load_pixels(ws, cv, win, pixels, plane, true); };
   // The region lies `pad` inside the window: transform index (x - win.x0, y - win.y0), no wrap.
   auto inverse_product = [&](const std::complex<float>* a, const std::complex<float>* h, std::vector<float>& dst) {
     multiply(ws.spectrum(kProduct), a, h, ns);
@@ -758,16 +764,12 @@ Block grouped_occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfC
   blk.value.assign(std::size_t(nc), std::vector<float>(std::size_t(rw) * rh, 0.0f));
   std::vector<float> value(std::size_t(rw) * rh), ba(value.size()), be(value.size());
   auto load = [&](const std::vector<std::uint32_t>& pixels, const float* plane, bool clear) {
-    float* re = ws.real();
-    if (clear) std::fill(re, re + ws.real_size(), 0.0f);
-    for (const std::uint32_t q : pixels) {
-      const int qx = int(q % std::uint32_t(cv.w)), qy = int(q / std::uint32_t(cv.w));
-      re[std::size_t(qy - win.y0) * nx + (qx - win.x0)] = plane ? plane[q] : 1.0f;
-    }
+    load_pixels(ws, cv, win, pixels, plane, clear);
   };
   // The region lies `pad` inside the window: transform index (x - win.x0, y - win.y0), no wrap.
+  // The spectrum is copied to the product slot (the inverse destroys it) unless it is that slot.
   auto inverse_of = [&](const std::complex<float>* spec, const std::vector<double>& spatial, std::vector<float>& dst) {
-    std::copy_n(spec, ns, ws.spectrum(kProduct));
+    if (spec != ws.spectrum(kProduct)) std::copy_n(spec, ns, ws.spectrum(kProduct));
     ws.inverse(kProduct);
     for (int y = 0; y < rh; ++y) {
       const float* row = ws.real() + std::size_t(y + blk.region.y0 - win.y0) * nx + (blk.region.x0 - win.x0);
@@ -812,7 +814,7 @@ Block grouped_occlusion_tile(const Canvas& cv, const TilePlan& plan, int i, PsfC
     for (int c = 0; c < nc; ++c) {
       if (!back) {  // E_g's spectrum: A_g + H_ref C_{<g}
         const auto href = psfs.spectrum(ref, c, nx, ny);
-        std::complex<float>* e = ws.spectrum(kColour);
+        std::complex<float>* e = ws.spectrum(kProduct);
         std::copy_n(aacc[std::size_t(c)].data(), ns, e);
         multiply_add(e, cum, href->data(), ns);
         inverse_of(e, sa[std::size_t(c)], be);

@@ -150,7 +150,7 @@ TEST(Render, DepthFromThePointSampledColourRenderIsTheSeparateOnes) {
   int foreground = 0;
   for (float v : za.data) foreground += v < 1e9f;
   EXPECT_GT(foreground, int(za.data.size()) / 2);
-  EXPECT_EQ(ma["scene"]["seconds"]["render_depth"].get<double>() < 0.1, true) << ma["scene"]["seconds"].dump();
+  EXPECT_LT(ma["scene"]["seconds"]["render_depth"].get<double>(), 0.1) << ma["scene"]["seconds"].dump();  // no depth render ran
   for (const auto& d : {a, b}) fs::remove_all(d);
 }
 
