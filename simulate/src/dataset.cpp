@@ -274,11 +274,17 @@ Image fit_texture(const Image& src, int w, int h, Rng& rng) {
 
 }  // namespace
 
+bool source_is_linear(const fs::path& file) { return read_image_header(file).format == "exr"; }
+
 Image read_source_image(const DatasetSpec& s, const fs::path& file) {
   if (s.photo_encoding == "srgb") return read_linear_rgb(file);
-  if (read_image_header(file).format == "exr")  // named here, where the field is known
-    throw UsageError("photo_encoding \"values\": " + file.string() + " is an EXR, which holds linear light, not encoded values; use photographs (PNG, JPEG)");
-  return read_rgb_values(file);
+  if (!source_is_linear(file)) return read_rgb_values(file);
+  // An EXR holds light, not values: its values are those of its 8-bit sRGB export (what a render
+  // saved as PNG and read back by MATLAB's im2double holds), so renders and photographs enter the
+  // values space the same way; reading the light itself as values would be silently wrong.
+  Image v = linear_to_srgb(read_linear_rgb(file));
+  for (auto& x : v.data) x = std::round(x * 255.0f) / 255.0f;
+  return v;
 }
 
 namespace {
@@ -310,7 +316,9 @@ std::vector<Item> plan_uniform(const DatasetSpec& s, const Optics& optics, PsfCa
       it.build = [sp = &s, op = &optics, pp = &psfs, file, psi, shown](const fs::path& dir, std::uint64_t seed) {
         const Image rgb = read_source_image(*sp, file);
         const PsiMap map = constant_psi_map(sp->camera, rgb.width, rgb.height, psi);
-        return capture_item(dir, rgb, map, *op, *pp, *sp, seed, sp->noise, {{"source", shown}, {"psi_value", psi}});
+        json extra = {{"source", shown}, {"psi_value", psi}};
+        if (sp->photo_encoding == "values" && source_is_linear(file)) extra["source_encoding"] = "linear EXR as its 8-bit sRGB values";
+        return capture_item(dir, rgb, map, *op, *pp, *sp, seed, sp->noise, extra);
       };
       items.push_back(std::move(it));
     }
@@ -764,6 +772,17 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out, bool wait_i
   const FolderLock lock(out, "dataset build", wait_if_busy);
   fs::create_directories(out);
   const std::string spec_text = s.resolved.dump(1) + "\n";
+  // A folder that holds no item yet (a build that failed before its first item: a missing source,
+  // a bad image) takes the corrected spec; one with items keeps them for a resume of its own spec.
+  const auto holds_items = [&] {
+    for (const char* sub : {"items", "work"})
+      if (fs::is_directory(out / sub) && !fs::is_empty(out / sub)) return true;
+    return fs::exists(out / "manifest.json");
+  };
+  if (fs::exists(out / "spec.json") && read_text_file(out / "spec.json") != spec_text && !holds_items()) {
+    spdlog::info("{}: replacing the spec of a build that made no item", out.string());
+    fs::remove(out / "spec.json");
+  }
   if (fs::exists(out / "spec.json")) {
     if (read_text_file(out / "spec.json") != spec_text)
       throw UsageError(out.string() + " holds a build of a different spec (spec.json differs); choose another --out or remove it");

@@ -113,9 +113,6 @@ class HostileInput : public ::testing::Test {
     phasebench::write_image(D / "src" / "a.png", phasebench::linear_to_srgb(ramp_rgb(48, 32)));
     write_file(D / "spec_empty.json", R"({"kind": "uniform", "sources": [")" + (D / "empty_src").string() + R"("], "psi": [2]})");
     write_file(D / "spec_seed.json", R"({"kind": "uniform", "sources": [")" + (D / "src").string() + R"("], "psi": [2], "seed": 1.5})");
-    // An EXR holds light, not encoded values: "photo_encoding": "values" must refuse it, not read it as if decoded.
-    write_file(D / "spec_values_exr.json",
-               R"({"kind": "uniform", "sources": [")" + (D / "lin.exr").string() + R"("], "psi": [2], "photo_encoding": "values"})");
     write_file(D / "spec.json", R"({"kind": "uniform", "sources": [")" + (D / "src").string() + R"("], "psi": [2], "noise": false})");
     write_file(D / "spec_other.json", R"({"kind": "uniform", "sources": [")" + (D / "src").string() + R"("], "psi": [3], "noise": false})");
     // Suites over a built set.
@@ -233,8 +230,6 @@ std::vector<Case> cases() {
       {"silent-wrong", "config wrong type", "--config {D}/wrong_type.json psf --out {D}/o/psf.exr", 2, {"psi"}},
       {"silent-wrong", "dataset empty source folder", "dataset build --spec {D}/spec_empty.json --out {D}/o/e", 2, {"sources[0]"}},
       {"silent-wrong", "dataset seed 1.5", "dataset build --spec {D}/spec_seed.json --out {D}/o/e", 2, {"seed", "1.5"}},
-      {"silent-wrong", "dataset photo_encoding values on an EXR", "dataset build --spec {D}/spec_values_exr.json --out {D}/o/ev", 2,
-       {"photo_encoding", "EXR"}},
       {"silent-wrong", "sparse train --photo-encoding gamma", "sparse train --photo-encoding gamma --out {D}/o/d", 2, {"--photo-encoding"}},
       {"silent-wrong", "dataset build --seed", "--seed 3 dataset build --spec {D}/spec.json --out {D}/o/e", 2, {"--seed", "spec"}},
       {"silent-wrong", "suite limit 1.5", "bench --suite {D}/suite_limit.json --out {D}/o/b", 2, {"limit", "1.5"}},

@@ -207,6 +207,28 @@ TEST(Dataset, UniformBuildIsDeterministicResumableAndVerified) {
   EXPECT_THROW(build_dataset(parse_dataset_spec(j2), a), UsageError);
 }
 
+// A build that fails before its first item (here a source with a corrupt image) leaves a folder
+// that the corrected spec may take over; once an item exists the folder keeps its spec.
+TEST(Dataset, ACorrectedSpecReplacesABuildThatMadeNoItem) {
+  Progress::set_enabled(false);
+  const fs::path bad = fresh_dir("fix-bad-src");
+  write_text_atomic(bad / "broken.png", "not a png");
+  const fs::path out = fresh_dir("fix-out");
+  json j = {{"kind", "uniform"}, {"camera", small_camera()}, {"sources", {bad.string()}}, {"psi", {0}}, {"noise", false}};
+  EXPECT_THROW(build_dataset(parse_dataset_spec(j), out), std::exception);
+  ASSERT_TRUE(fs::exists(out / "spec.json"));  // what the failed build left
+  j["sources"] = {make_sources().string()};
+  const DatasetSpec good = parse_dataset_spec(j);
+  const BuildReport rep = build_dataset(good, out);
+  EXPECT_GT(rep.built, 0);
+  EXPECT_EQ(read_text_file(out / "spec.json"), good.resolved.dump(1) + "\n");
+  EXPECT_TRUE(verify_dataset(out).problems.empty());
+  // Built now: another spec is refused and the items stay.
+  j["psi"] = {2};
+  EXPECT_THROW(build_dataset(parse_dataset_spec(j), out), UsageError);
+  EXPECT_TRUE(fs::exists(out / "manifest.json"));
+}
+
 TEST(Dataset, PatchesHaveTheirShapesLabelsAndMatchTheFullFrameImage) {
   const fs::path src = make_sources();
   const json j = {{"kind", "patches"}, {"camera", small_camera()}, {"sources", {src.string()}}, {"psi", {-4, 0, 10}},
@@ -412,7 +434,8 @@ TEST(DatasetSpec, CameraFileContentIsPartOfTheIdentity) {
 }
 
 // "photo_encoding": "values" takes a PNG's values as the intensities (no sRGB decoding), records it
-// in meta.json, refuses an EXR source and an unknown encoding by the field's name; the default decodes.
+// in meta.json, takes an EXR as its 8-bit sRGB export, refuses an unknown encoding by the field's
+// name; the default decodes.
 TEST(Dataset, PhotoEncodingValuesTakesTheStoredValuesAsIntensities) {
   const fs::path src = fresh_dir("enc-src");
   Progress::set_enabled(false);
@@ -433,17 +456,23 @@ TEST(Dataset, PhotoEncodingValuesTakesTheStoredValuesAsIntensities) {
   EXPECT_NEAR(a_lin.at(10, 12, 0), srgb_to_linear(0.5f), 1e-4);  // decoded: 0.214
   EXPECT_EQ(load_json_file((val / "items" / "enc-src-grey-psi+00.0" / "meta.json").string()).value("photo_encoding", ""), "values");
   EXPECT_FALSE(load_json_file((lin / "items" / "enc-src-grey-psi+00.0" / "meta.json").string()).contains("photo_encoding"));
-  // An EXR holds light, not encoded values; an unknown encoding names the field.
+  // An EXR holds light, not values: it enters as the values of its 8-bit sRGB export (a render saved
+  // as PNG), recorded in meta.json, never as its light read as values. Truth from the sRGB formula.
   const fs::path exr = fresh_dir("enc-exr");
-  write_image(exr / "light.exr", img);
+  Image light = img;
+  light.at(5, 5, 2) = 2.0f;  // above white: the export clips it
+  write_image(exr / "light.exr", light);
   json je = j;
   je["sources"] = {exr.string()};
-  try {
-    build_dataset(parse_dataset_spec(je), fresh_dir("enc-exr-out"));
-    ADD_FAILURE() << "an EXR source was read as values";
-  } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("photo_encoding"), std::string::npos) << e.what();
-  }
+  const fs::path eo = fresh_dir("enc-exr-out");
+  build_dataset(parse_dataset_spec(je), eo);
+  const Image a_exr = read_image(eo / "items" / "enc-exr-light-psi+00.0" / "aif.exr");
+  const auto srgb8 = [](double l) { return std::round(255.0 * (1.055 * std::pow(l, 1.0 / 2.4) - 0.055)) / 255.0; };
+  EXPECT_NEAR(a_exr.at(10, 12, 0), srgb8(0.5), 1e-5);  // 188/255, not 0.5
+  EXPECT_NEAR(a_exr.at(10, 3, 1), srgb8(0.8), 1e-5);
+  EXPECT_NEAR(a_exr.at(5, 5, 2), 1.0, 1e-6);
+  EXPECT_EQ(load_json_file((eo / "items" / "enc-exr-light-psi+00.0" / "meta.json").string()).value("source_encoding", ""),
+            "linear EXR as its 8-bit sRGB values");
   j["photo_encoding"] = "gamma";
   try {
     parse_dataset_spec(j);

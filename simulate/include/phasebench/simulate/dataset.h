@@ -71,7 +71,10 @@ struct DatasetSpec {
 // Parses and validates a spec; relative source paths resolve against the working directory, and a
 // "shared:" prefix against the shared data folder ($PHASEBENCH_SHARED_DATA or ../shared/data).
 DatasetSpec parse_dataset_spec(const nlohmann::json& j);
-// A source photograph as the spec's photo_encoding reads it (read_linear_rgb or read_rgb_values).
+// A source image as the spec's photo_encoding reads it: "srgb" decodes a photograph to linear
+// light (read_linear_rgb); "values" takes a photograph's stored values (read_rgb_values) and an EXR's
+// light as the values of its 8-bit sRGB export (clipped to [0, 1], encoded, rounded to 1/255).
+bool source_is_linear(const std::filesystem::path& file);  // an EXR (by its bytes), which holds light
 Image read_source_image(const DatasetSpec& s, const std::filesystem::path& file);
 DatasetSpec load_dataset_spec(const std::filesystem::path& file);
 std::filesystem::path shared_data_dir();
