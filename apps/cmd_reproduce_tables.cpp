@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "phasebench/benchmark/harness.h"
+#include "phasebench/benchmark/scoring.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
@@ -54,13 +55,15 @@ void write_panels(const json& lb, const fs::path& out, const std::vector<std::st
     const fs::path dir = d["dir"].get<std::string>();
     if (!fs::exists(out / "outputs" / ds)) continue;  // --limit left the figure's item out
     for (const auto& item : fs::directory_iterator(out / "outputs" / ds)) {
-      const Image aif = linear_to_srgb(read_image(dir / "items" / item.path().filename() / "aif.exr", ReadOptions{{"R", "G", "B"}}));
+      const bool values = d.contains("spec") && d["spec"].value("photo_encoding", std::string("srgb")) == "values";
+      const Image aif = bench::display_rgb(read_image(dir / "items" / item.path().filename() / "aif.exr", ReadOptions{{"R", "G", "B"}}), values);
       std::vector<Image> panels{aif};
       for (const auto& m : restore_methods)
         if (fs::exists(item.path() / (m + ".png"))) panels.push_back(read_image(item.path() / (m + ".png")));
       if (ds != kStripsSet) {
         for (auto& p : panels) p = crop(p, 200, 120, 320, 240);  // the README's crop of kodim05
-        const std::string name = ds == primary ? "table2_kodim05.png" : "table2_kodim05_" + d["camera"].get<std::string>() + ".png";
+        // Named by the dataset: two conditions can share a camera (thesis-kowa in light and in values).
+        const std::string name = ds == primary ? "table2_kodim05.png" : "table2_kodim05_" + ds + ".png";
         write_image(out / name, reports::side_by_side(panels));
       } else {
         write_image(out / "fig36_strips_restore.png", reports::shrink(reports::side_by_side(panels), 2));

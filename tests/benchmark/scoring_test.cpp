@@ -131,6 +131,19 @@ TEST(Scoring, ValuesItemsAreScoredOnTheValues) {
   EXPECT_GT(std::abs(score_restore(t, out).metrics.at("psnr_db") - s.metrics.at("psnr_db")), 0.5);
 }
 
+// Pictures of a value-space set show the values (clipped), not their sRGB encoding; light is encoded.
+TEST(Scoring, PicturesShowValuesAsTheyAreAndLightInSrgb) {
+  Image img(3, 1, 3, 0.0f);
+  img.at(0, 0, 0) = 0.2f;
+  img.at(1, 0, 1) = 1.5f;
+  img.at(2, 0, 2) = -0.1f;
+  const Image v = display_rgb(img, true), l = display_rgb(img, false);
+  EXPECT_FLOAT_EQ(v.at(0, 0, 0), 0.2f);
+  EXPECT_FLOAT_EQ(v.at(1, 0, 1), 1.0f);
+  EXPECT_FLOAT_EQ(v.at(2, 0, 2), 0.0f);
+  EXPECT_NEAR(l.at(0, 0, 0), 1.055 * std::pow(0.2, 1 / 2.4) - 0.055, 1e-5);  // the sRGB formula
+}
+
 TEST(Scoring, DepthErrorsFromTheDefinitions) {
   Truth t = make_truth();
   const simulate::CameraConfig cam = simulate::load_camera("thesis-kowa");

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "phasebench/benchmark/report.h"
+#include "phasebench/benchmark/scoring.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/reports/panels.h"
 #include "phasebench/reports/plot.h"
@@ -93,10 +94,11 @@ std::vector<std::string> write_sample_pictures(const RunResult& run, const fs::p
       if (x.name == s.dataset) d = &x;
     if (!d) continue;
     const auto& cam = d->camera;
-    std::vector<Image> rp{linear_to_srgb(s.truth_rgb)}, dp{reports::false_colour(s.truth_psi, cam.psi_min, cam.psi_max, 10)};
+    const bool values = d->spec.is_object() && d->spec.value("photo_encoding", std::string("srgb")) == "values";
+    std::vector<Image> rp{display_rgb(s.truth_rgb, values)}, dp{reports::false_colour(s.truth_psi, cam.psi_min, cam.psi_max, 10)};
     for (const auto& [m, img] : s.outputs) {
       if (img.channels == 3)
-        rp.push_back(linear_to_srgb(img));
+        rp.push_back(display_rgb(img, values));
       else
         dp.push_back(reports::false_colour(img, cam.psi_min, cam.psi_max, 10));
     }

@@ -195,7 +195,7 @@ RunResult run_methods(const Suite& suite, const fs::path& out) {
           if (std::find(suite.save_outputs.begin(), suite.save_outputs.end(), items[i].id) != suite.save_outputs.end()) {
             const fs::path f = out / "outputs" / ds / items[i].id / (e.method + (e.task == Task::Restore ? ".png" : ".exr"));
             fs::create_directories(f.parent_path());
-            write_image(f, e.task == Task::Restore ? linear_to_srgb(output) : output);
+            write_image(f, e.task == Task::Restore ? display_rgb(output, truths[i].score_on_values) : output);
           }
           if (i < shown) samples[i].outputs.push_back({e.method, std::move(output)});
           ++res.items_scored;

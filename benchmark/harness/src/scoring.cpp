@@ -58,6 +58,13 @@ Image inverted(const Image& m) {
 double finite_or_nan(double v) { return std::isfinite(v) ? v : NAN; }
 }  // namespace
 
+Image display_rgb(const Image& rgb, bool on_values) {
+  if (!on_values) return linear_to_srgb(rgb);
+  Image v = rgb;
+  for (float& x : v.data) x = std::clamp(x, 0.0f, 1.0f);
+  return v;
+}
+
 ItemScore score_restore(const Truth& t, const Image& rgb) {
   ItemScore s;
   // The all-in-focus truth is valid everywhere (valid.png marks depth truth only).

@@ -33,6 +33,10 @@ struct Truth {
   bool score_on_values = false;
 };
 Truth load_truth(const std::filesystem::path& item_dir);
+// A restoration or truth as a picture shows it: sRGB of the light, or for a set imaged on a
+// photograph's values ("photo_encoding": "values") the values themselves, clipped to [0, 1]
+// (encoding them again would show every value-space image washed out).
+Image display_rgb(const Image& rgb, bool on_values);
 
 // Integer Psi classes over the camera's range: ceil(psi_min) ... floor(psi_max).
 metrics::PsiClasses psi_classes(const simulate::CameraConfig& camera);
