@@ -29,10 +29,12 @@ def lbt(dataset, method):
     return lambda: lb_entry(load("reports/leaderboard/leaderboard.json"), dataset, method)["seconds_per_megapixel"]["mean"]
 
 
+TABLE2 = "kodak-uniform-psi8-table2"  # thesis-table2 in linear light, the Table-2 condition until 2026-12-24
+
+
 def t2_rows(report, dataset=None):
-    """The Table-2 rows of reproduce sparse / lista: the primary condition (thesis-table2), or the named dataset's."""
-    n = load(f"reports/{report}/notes.json")
-    return n["table2"] if dataset is None else n["table2_by_dataset"][dataset]["rows"]
+    """The Table-2 rows of reproduce sparse / lista under thesis-table2 (linear light), or the named dataset's."""
+    return load(f"reports/{report}/notes.json")["table2_by_dataset"][dataset or TABLE2]["rows"]
 
 
 def t2(report, method, metric, key="mean", dataset=None):
@@ -48,7 +50,7 @@ def t2_psnr_ci(report, method, dataset=None):
         (lambda i: (lambda: t2(report, method, "psnr_db", "ci95", dataset)()[i]))(i) for i in (0, 1)]
 
 
-KOWA = "kodak-uniform-psi8"  # the thesis-kowa Table-2 dataset, kept beside the primary thesis-table2
+KOWA = "kodak-uniform-psi8"  # thesis-kowa in linear light, kept beside the Table-2 condition
 
 
 def max_fixed_gap(dataset):
@@ -811,6 +813,48 @@ CHECKS = [
       pt60("fixed-60-filter1.5", "mad"), pt60("fixed-60-filter1.5", "lo"), pt60("fixed-60-filter1.5", "hi"),
       pt60("fixed-60-filter1.5", "neg_change"), pt60("fixed-60-filter1.5", "neg_change_lo"), pt60("fixed-60-filter1.5", "change_hi")],
      [0.005] * 6 + [0.05] * 3),
+    # The Table-2 condition (thesis-kowa in value space, since 2026-12-24): sparse and LISTA tables.
+    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     t2_psnr_ci("sparse", "omp-blind-values", VALUES) + [t2("sparse", "omp-blind-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],
+     VTOL + [0.005]),
+    (r"\| OMP blind, the linear-light dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     t2_psnr_ci("sparse", "omp-blind", VALUES) + [t2("sparse", "omp-blind", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],
+     VTOL + [0.005]),
+    (r"\| OMP told Ψ = 8, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     t2_psnr_ci("sparse", "omp-told-psi-values", VALUES) + [t2("sparse", "omp-told-psi-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],
+     VTOL + [0.005]),
+    (r"\| raw input, demosaiced \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| \|\n\| OMP blind, Ψ",
+     t2_psnr_ci("sparse", "raw-demosaiced", VALUES) + [t2("sparse", "raw-demosaiced", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume")], VTOL),
+    (r"OMP gains \+([\d.]+) dB over the raw where the thesis gains \+3\.17 \(\*\*not met\*\*; LISTA under the same\ncondition gains \+([\d.]+),",
+     [lambda: t2("sparse", "omp-blind-values", "psnr_db", dataset=VALUES)() - t2("sparse", "raw-demosaiced", "psnr_db", dataset=VALUES)(),
+      lambda: t2("lista", "lista-t4-psi8-values-renders", "psnr_db", dataset=VALUES)() - t2("lista", "raw-demosaiced", "psnr_db", dataset=VALUES)()],
+     [0.005, 0.005]),
+    (r"\| clear aperture \+ blind deblurring \(\[151\]; our Krishnan–Tay–Fergus 2011\), first 8 images \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) over the clear raw \| ([\d.]+) / – / – \| ([\d.]+) \|",
+     [rep("blind-baseline/values", "kodak-uniform-psi8-clear-values", "blind-deconvolution"),
+      lambda: lb_entry(load("reports/blind-baseline/values/leaderboard.json"), "kodak-uniform-psi8-clear-values", "blind-deconvolution")["metrics"]["psnr_db"]["ci95"][0],
+      lambda: lb_entry(load("reports/blind-baseline/values/leaderboard.json"), "kodak-uniform-psi8-clear-values", "blind-deconvolution")["metrics"]["psnr_db"]["ci95"][1],
+      lambda: rep("blind-baseline/values", "kodak-uniform-psi8-clear-values", "blind-deconvolution")() - rep("blind-baseline/values", "kodak-uniform-psi8-clear-values", "demosaic")(),
+      rep("blind-baseline/values", "kodak-uniform-psi8-clear-values", "blind-deconvolution", "ssim"),
+      lambda: lb_entry(load("reports/blind-baseline/values/leaderboard.json"), "kodak-uniform-psi8-clear-values", "blind-deconvolution")["seconds_per_megapixel"]["mean"] * 768 * 512 / 1e6],
+     [0.005, 0.005, 0.005, 0.005, 0.0005, 0.05]),
+    (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     values_table_row("omp-blind-values") + [t2("lista", "omp-blind-values", "seconds_per_image", dataset=VALUES)], GTOL + [0.005]),
+    (r"\| \*\*LISTA T = 4\*\* \(values and renders\) \| \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* \| \*\*\+([\d.]+)\*\* \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     values_table_row("lista-t4-psi8-values-renders") + [t2("lista", "lista-t4-psi8-values-renders", "seconds_per_image", dataset=VALUES)], GTOL + [0.0005]),
+    (r"\| LISTA T = 8 \(values and renders\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     values_table_row("lista-t8-psi8-values-renders") + [t2("lista", "lista-t8-psi8-values-renders", "seconds_per_image", dataset=VALUES)], GTOL + [0.0005]),
+    (r"\| LISTA T = 4 / T = 8, natural images' values only \| ([\d.]+) / ([\d.]+) \| \+([\d.]+) / \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
+     [t2("lista", "lista-t4-psi8-values", "psnr_db", dataset=VALUES), t2("lista", "lista-t8-psi8-values", "psnr_db", dataset=VALUES),
+      values_table_row("lista-t4-psi8-values")[3], values_table_row("lista-t8-psi8-values")[3]] +
+     [t2("lista", "lista-t4-psi8-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")] +
+     [t2("lista", "lista-t8-psi8-values", "seconds_per_image", dataset=VALUES)], [0.005] * 4 + [0.0005] * 4 + [0.0005]),
+    (r"\| 16-bit fixed point, each of the four models \| within ([\d.]+) dB of float \|", [lambda: max_fixed_gap(VALUES)], [0.0001]),
+    (r"paired over the 16 images −([\d.]+) \[−([\d.]+), −([\d.]+)\] dB,[\s\S]{0,120}the renders add \+([\d.]+)\n\[\+([\d.]+), \+([\d.]+)\] dB to T = 4 and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] to T = 8",
+     [(lambda k, i: (lambda: -(load("reports/table2-conditions/values/paired.json")["pairs"][k]["ci95"][i] if i is not None else load("reports/table2-conditions/values/paired.json")["pairs"][k]["mean"])))(
+         "lista-t8-kowa-values-renders:lista-t4-kowa-values-renders", i) for i in (None, 0, 1)] +
+     [(lambda k, i: (lambda: (load("reports/table2-conditions/values/paired.json")["pairs"][k]["ci95"][i] if i is not None else load("reports/table2-conditions/values/paired.json")["pairs"][k]["mean"])))(k, i)
+      for k in ("lista-t4-kowa-values-renders:lista-t4-kowa-values", "lista-t8-kowa-values-renders:lista-t8-kowa-values") for i in (None, 0, 1)],
+     [0.005] * 9),
     (r"\| error of G = 10: max / peak, missed \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \|",
      [grouped(10, s, k) for s in range(5) for k in ("max_err", "missed")], [0.00005, 0.0005] * 5),
     (r"\| G = 10 \(Ψ 1.0\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \|",
