@@ -817,6 +817,17 @@ CHECKS = [
      [lbm(VALUES, "demosaic", "psnr_db"), lbm(VALUES, "lista-t4-values", "psnr_db"), lbm(VALUES, "lista-t4-values", "ssim"),
       lbm(VALUES, "lista-t8-values", "psnr_db"), lbm(VALUES, "omp-blind-values", "psnr_db"), lbm(VALUES, "hyper-laplacian-psi-map", "psnr_db"),
       lbm(VALUES, "wiener-psi", "psnr_db"), lbm(VALUES, "diffraction-ceiling", "psnr_db")], [0.005, 0.005, 0.0005] + [0.005] * 5),
+    (r"Mean over the 60 items \[95 % interval\]: raw ([\d.]+) \[([\d.]+), ([\d.]+)\], Wiener\ntold Ψ ([\d.]+), OMP blind ([\d.]+), OMP told Ψ ([\d.]+), LISTA blind T = 4 / T = 8 ([\d.]+) / ([\d.]+) \[([\d.]+), ([\d.]+)\],\nhyper-Laplacian told Ψ ([\d.]+), the ceiling ([\d.]+)\. The Ψ = 8 model is good at Ψ = 8 \(([\d.]+) dB pooled,\nabove the blind T = 8's ([\d.]+)\) and bad near focus: ([\d.]+) at Ψ = 0, below the raw \(([\d.]+)\)",
+     [rep("dof/values", "kodak-dof-values", "demosaic"),
+      lambda: lb_entry(load("reports/dof/values/leaderboard.json"), "kodak-dof-values", "demosaic")["metrics"]["psnr_db"]["ci95"][0],
+      lambda: lb_entry(load("reports/dof/values/leaderboard.json"), "kodak-dof-values", "demosaic")["metrics"]["psnr_db"]["ci95"][1]] +
+     [rep("dof/values", "kodak-dof-values", m) for m in ("wiener-psi", "omp-blind-values", "omp-told-psi-values", "lista-t4-blind-values", "lista-t8-blind-values")] +
+     [lambda: lb_entry(load("reports/dof/values/leaderboard.json"), "kodak-dof-values", "lista-t8-blind-values")["metrics"]["psnr_db"]["ci95"][0],
+      lambda: lb_entry(load("reports/dof/values/leaderboard.json"), "kodak-dof-values", "lista-t8-blind-values")["metrics"]["psnr_db"]["ci95"][1],
+      rep("dof/values", "kodak-dof-values", "hyper-laplacian-psi-map"), rep("dof/values", "kodak-dof-values", "diffraction-ceiling"),
+      by_psi("dof/values", "kodak-dof-values", "lista-t8-values", 8), by_psi("dof/values", "kodak-dof-values", "lista-t8-blind-values", 8),
+      by_psi("dof/values", "kodak-dof-values", "lista-t8-values", 0), by_psi("dof/values", "kodak-dof-values", "demosaic", 0)],
+     [0.005] * 16),
     # The Table-2 condition (thesis-kowa in value space, since 2026-12-24): sparse and LISTA tables.
     (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      t2_psnr_ci("sparse", "omp-blind-values", VALUES) + [t2("sparse", "omp-blind-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],
@@ -829,7 +840,7 @@ CHECKS = [
      VTOL + [0.005]),
     (r"\| raw input, demosaiced \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| \|\n\| OMP blind, Ψ",
      t2_psnr_ci("sparse", "raw-demosaiced", VALUES) + [t2("sparse", "raw-demosaiced", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume")], VTOL),
-    (r"OMP gains \+([\d.]+) dB over the raw where the thesis gains \+3\.17 \(\*\*not met\*\*; LISTA under the same\ncondition gains \+([\d.]+),",
+    (r"OMP gains \+([\d.]+) dB over the raw where the thesis gains \+3\.17 \(\*\*not met\*\*; LISTA under the same\ncondition gains \+([\d.]+):",
      [lambda: t2("sparse", "omp-blind-values", "psnr_db", dataset=VALUES)() - t2("sparse", "raw-demosaiced", "psnr_db", dataset=VALUES)(),
       lambda: t2("lista", "lista-t4-psi8-values-renders", "psnr_db", dataset=VALUES)() - t2("lista", "raw-demosaiced", "psnr_db", dataset=VALUES)()],
      [0.005, 0.005]),

@@ -6,7 +6,8 @@
 # By default the five thesis-kowa models; name t4-table2 t8-table2 for the thesis-table2 ones, which
 # also train on the 60 fcn-preset renders (run `phasebench render --preset fcn --count 60 --out
 # out/render-fcn` first); t4-psi8-values-renders t8-psi8-values-renders for the Table-2 condition's
-# models (thesis-kowa in value space: the natural images' values and the same 60 renders' 8-bit sRGB values).
+# models (thesis-kowa in value space: the natural images' values and the same 60 renders' 8-bit sRGB values);
+# t4-blind-values t8-blind-values for the value-space blind models (Psi 0...8, natural images' values).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
