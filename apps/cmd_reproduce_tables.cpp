@@ -54,8 +54,8 @@ void write_panels(const json& lb, const fs::path& out, const std::vector<std::st
     const std::string ds = d["name"];
     const fs::path dir = d["dir"].get<std::string>();
     if (!fs::exists(out / "outputs" / ds)) continue;  // --limit left the figure's item out
+    const bool values = bench::spec_on_values(d.value("spec", json()));
     for (const auto& item : fs::directory_iterator(out / "outputs" / ds)) {
-      const bool values = d.contains("spec") && d["spec"].value("photo_encoding", std::string("srgb")) == "values";
       const Image aif = bench::display_rgb(read_image(dir / "items" / item.path().filename() / "aif.exr", ReadOptions{{"R", "G", "B"}}), values);
       std::vector<Image> panels{aif};
       for (const auto& m : restore_methods)
@@ -108,7 +108,7 @@ void reproduce(const std::string& what, const fs::path& suite_file, const fs::pa
     const json* cam = dataset(set);
     const std::string camera = cam ? (*cam)["camera"].get<std::string>() : "?";
     const int items = cam ? (*cam)["items"].get<int>() : 0;
-    const bool values = cam && (*cam).contains("spec") && (*cam)["spec"].value("photo_encoding", std::string("srgb")) == "values";
+    const bool values = cam && bench::spec_on_values((*cam).value("spec", json()));
     const std::string space = values ? ", the photographs' values imaged as intensities and scored on the values" : "";
     md << (set == table2_sets.front() ? "" : "\n") << "### Table 2 on " << camera << space
        << (set == table2_sets.front() ? " (the Table-2 condition)" : " (kept beside it)")

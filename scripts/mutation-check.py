@@ -222,7 +222,7 @@ MUTANTS = [
      "Image v = linear_to_srgb(read_linear_rgb(file));", "Image v = read_linear_rgb(file);",
      "phasebench_simulate", [("optics_test", "Dataset.PhotoEncoding*")]),
     ("corrected-spec-replaces-a-built-set", "simulate/src/dataset.cpp",
-     "read_text_file(out / \"spec.json\") != spec_text && !holds_items()) {", "read_text_file(out / \"spec.json\") != spec_text) {",
+     "    if (holds_items())\n", "    if (false)\n",
      "phasebench_simulate", [("optics_test", "Dataset.ACorrectedSpec*")]),
     ("pictures-of-values-encoded", "benchmark/harness/src/scoring.cpp",
      "if (!on_values) return linear_to_srgb(rgb);", "return linear_to_srgb(rgb);",

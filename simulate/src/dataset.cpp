@@ -779,14 +779,12 @@ BuildReport build_dataset(const DatasetSpec& s, const fs::path& out, bool wait_i
       if (fs::is_directory(out / sub) && !fs::is_empty(out / sub)) return true;
     return fs::exists(out / "manifest.json");
   };
-  if (fs::exists(out / "spec.json") && read_text_file(out / "spec.json") != spec_text && !holds_items()) {
-    spdlog::info("{}: replacing the spec of a build that made no item", out.string());
-    fs::remove(out / "spec.json");
-  }
-  if (fs::exists(out / "spec.json")) {
-    if (read_text_file(out / "spec.json") != spec_text)
+  if (!fs::exists(out / "spec.json")) {
+    write_text_atomic(out / "spec.json", spec_text);
+  } else if (read_text_file(out / "spec.json") != spec_text) {
+    if (holds_items())
       throw UsageError(out.string() + " holds a build of a different spec (spec.json differs); choose another --out or remove it");
-  } else {
+    spdlog::info("{}: replacing the spec of a build that made no item", out.string());
     write_text_atomic(out / "spec.json", spec_text);
   }
   BuildReport rep;

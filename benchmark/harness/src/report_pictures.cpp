@@ -94,7 +94,7 @@ std::vector<std::string> write_sample_pictures(const RunResult& run, const fs::p
       if (x.name == s.dataset) d = &x;
     if (!d) continue;
     const auto& cam = d->camera;
-    const bool values = d->spec.is_object() && d->spec.value("photo_encoding", std::string("srgb")) == "values";
+    const bool values = spec_on_values(d->spec);
     std::vector<Image> rp{display_rgb(s.truth_rgb, values)}, dp{reports::false_colour(s.truth_psi, cam.psi_min, cam.psi_max, 10)};
     for (const auto& [m, img] : s.outputs) {
       if (img.channels == 3)

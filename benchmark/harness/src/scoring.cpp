@@ -65,6 +65,10 @@ Image display_rgb(const Image& rgb, bool on_values) {
   return v;
 }
 
+bool spec_on_values(const nlohmann::json& spec) {
+  return spec.is_object() && spec.value("photo_encoding", std::string("srgb")) == "values";
+}
+
 ItemScore score_restore(const Truth& t, const Image& rgb) {
   ItemScore s;
   // The all-in-focus truth is valid everywhere (valid.png marks depth truth only).

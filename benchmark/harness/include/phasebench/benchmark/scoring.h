@@ -10,6 +10,7 @@
 // missing there) are not scored for depth; the all-in-focus truth is scored everywhere.
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -37,6 +38,8 @@ Truth load_truth(const std::filesystem::path& item_dir);
 // photograph's values ("photo_encoding": "values") the values themselves, clipped to [0, 1]
 // (encoding them again would show every value-space image washed out).
 Image display_rgb(const Image& rgb, bool on_values);
+// Whether a dataset's resolved spec (as its manifest and the leaderboard record it) images values.
+bool spec_on_values(const nlohmann::json& spec);
 
 // Integer Psi classes over the camera's range: ceil(psi_min) ... floor(psi_max).
 metrics::PsiClasses psi_classes(const simulate::CameraConfig& camera);
