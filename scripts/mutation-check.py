@@ -233,6 +233,13 @@ MUTANTS = [
     ("patch-window-ignored", "methods/sparse/src/patches.cpp",
      "const float w = window.empty() ? 1.0f : window[std::size_t(y) * patch + x];", "const float w = 1.0f;",
      "phasebench_sparse", [("sparse_test", "Patches.Windowed*")]),
+    ("lista-deepen-repeats-first-layer", "methods/lista/src/train.cpp",
+     "    n.s.push_back(net.s.back());", "    n.s.push_back(net.s.front());",
+     "phasebench_lista_train", [("lista_test", "ListaTraining.WarmStart*")]),
+    ("lista-init-from-ignored", "methods/lista/src/train.cpp",
+     "Network initial_network(const ListaTrainSpec& spec) {\n  if (!spec.init_from.empty()) {",
+     "Network initial_network(const ListaTrainSpec& spec) {\n  if (false) {",
+     "phasebench_lista_train", [("lista_test", "ListaTraining.WarmStart*")]),
 ]
 
 

@@ -278,6 +278,63 @@ TEST(ListaTraining, ResumesFromItsCheckpoint) {
   fs::remove_all(dir);
 }
 
+// --- a deeper network can start where a trained shallower one ended (spec "init_from") ---
+TEST(ListaTraining, WarmStartDeepensTheTrainedNetwork) {
+  Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 3, Output::Rgb);
+  Rng rng(3);  // distinct layers, so a repeat of the wrong one shows
+  for (auto& m : net.s) m = m.unaryExpr([&](float v) { return v + float(0.01 * rng.normal()); });
+  for (auto& t : net.theta) t = t.unaryExpr([&](float v) { return v * float(1 + 0.1 * rng.uniform()); });
+  const Network deep = deepen_network(net, 5);
+  ASSERT_EQ(deep.layers(), 5);
+  ASSERT_EQ(deep.s.size(), 4u);
+  for (std::size_t l = 0; l < net.s.size(); ++l) EXPECT_EQ((deep.s[l] - net.s[l]).cwiseAbs().maxCoeff(), 0.0f);
+  for (std::size_t l = net.s.size(); l < deep.s.size(); ++l) EXPECT_EQ((deep.s[l] - net.s.back()).cwiseAbs().maxCoeff(), 0.0f);
+  for (std::size_t l = 0; l < 5; ++l)
+    EXPECT_EQ((deep.theta[l] - net.theta[std::min<std::size_t>(l, 2)]).cwiseAbs().maxCoeff(), 0.0f) << l;
+  EXPECT_EQ((deep.w - net.w).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_EQ((deep.decoder - net.decoder).cwiseAbs().maxCoeff(), 0.0f);
+  // The same depth is the network itself; shallower cannot be.
+  const Eigen::MatrixXf y = some_patches(capture("kodim03.png", 100, 100, 64, 64, 8, 2).raw, 4);
+  EXPECT_EQ((lista_forward(deepen_network(net, 3), y) - lista_forward(net, y)).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_THROW(deepen_network(net, 2), UsageError);
+
+  // Through the spec: the start is the saved model, deepened; its bytes are part of the spec.
+  const fs::path dir = fs::temp_directory_path() / "phasebench_lista_init_from";
+  fs::remove_all(dir);
+  net.provenance["camera"] = kowa().config().to_json();
+  net.provenance["psis"] = {8.0};
+  save_network(net, dir);
+  nlohmann::json j = {{"name", "deep"}, {"datasets", {{{"dir", "d"}}}}, {"atoms_per_psi", 48}, {"layers", 5}, {"init_from", dir.string()}};
+  const ListaTrainSpec spec = parse_lista_train_spec(j);
+  EXPECT_EQ(spec.resolved.at("init_from").at("network_sha256").get<std::string>().size(), 64u);
+  const Network start = initial_network(spec);
+  EXPECT_EQ(start.layers(), 5);
+  EXPECT_EQ((lista_forward(start, y) - lista_forward(deep, y)).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_EQ(start.provenance.at("init").at("layers").get<int>(), 3);
+  auto msg = [&](nlohmann::json k) {
+    try {
+      initial_network(parse_lista_train_spec(k));
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  nlohmann::json k = j;
+  k["camera"] = "thesis-table2";
+  EXPECT_NE(msg(k).find("init_from"), std::string::npos) << msg(k);
+  EXPECT_NE(msg(k).find("camera"), std::string::npos) << msg(k);
+  k = j;
+  k["atoms_per_psi"] = 32;
+  EXPECT_NE(msg(k).find("atoms_per_psi"), std::string::npos) << msg(k);
+  k = j;
+  k["layers"] = 2;
+  EXPECT_NE(msg(k).find("layers"), std::string::npos) << msg(k);
+  k = j;
+  k["init_from"] = (dir / "missing").string();
+  EXPECT_NE(msg(k).find("init_from"), std::string::npos) << msg(k);
+  fs::remove_all(dir);
+}
+
 TEST(ListaModel, SaveLoadRoundTripAndTamperingIsCaught) {
   const fs::path dir = fs::temp_directory_path() / "phasebench_lista_model";
   fs::remove_all(dir);

@@ -356,6 +356,7 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
   }
   s.train.seed = std::uint64_t(f.integer("seed", 0, 1 << 30, 1));
   s.pairs.seed = derive_seed(s.train.seed, 7);
+  s.init_from = f.string("init_from", {}, std::string());
   f.finish();
   s.resolved = {{"name", s.name},
                 {"camera", s.camera.name},
@@ -376,6 +377,13 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
                   {"max_steps", s.train.max_steps}}},
                 {"seed", s.train.seed}};
   for (const auto& d : s.datasets) s.resolved["datasets"].push_back({{"dir", d.dir.string()}, {"spec", d.spec.string()}});
+  if (!s.init_from.empty()) {
+    // The start model's weights are part of the spec: retraining it invalidates this one's checkpoint.
+    const fs::path dir = resolve_model("lista", s.init_from);
+    if (!fs::exists(dir / "network.json"))
+      config_fail("init_from", "no LISTA model at " + dir.string() + " (train it first: scripts/train-lista.sh NAME)");
+    s.resolved["init_from"] = {{"model", repo_relative(dir)}, {"network_sha256", sha256_file(dir / "network.json")}};
+  }
   return s;
 }
 
@@ -388,7 +396,39 @@ ListaTrainSpec load_lista_train_spec(const fs::path& file) {
   }
 }
 
+Network deepen_network(const Network& net, int layers) {
+  net.check();
+  if (layers < net.layers()) throw UsageError("layers: the start model has " + std::to_string(net.layers()) + ", more than " + std::to_string(layers));
+  if (layers > net.layers() && net.s.empty()) throw UsageError("init_from: a one-layer model has no S to repeat");
+  Network n = net;
+  while (n.layers() < layers) {
+    n.s.push_back(net.s.back());
+    n.theta.push_back(net.theta.back());
+  }
+  return n;
+}
+
 Network initial_network(const ListaTrainSpec& spec) {
+  if (!spec.init_from.empty()) {
+    const fs::path dir = resolve_model("lista", spec.init_from);
+    const Network start = load_network(dir);
+    // The start must be a network of this spec's problem: same camera, Psi values, code and output.
+    const json& pv = start.provenance;
+    auto differs = [&](const std::string& what) {
+      return ConfigError("init_from: " + repo_relative(dir) + " was trained with another " + what + " than this spec");
+    };
+    if (pv.value("camera", json()) != spec.camera.to_json()) throw differs("camera");
+    if (pv.value("psis", json()) != json(spec.psis)) throw differs("psis");
+    if (start.code_size() != spec.atoms_per_psi * int(spec.psis.size())) throw differs("atoms_per_psi");
+    if (start.output != spec.output) throw differs("output");
+    if (start.layers() > spec.layers)
+      throw ConfigError("init_from: " + repo_relative(dir) + " has " + std::to_string(start.layers()) + " layers, more than this spec's layers = " +
+                        std::to_string(spec.layers));
+    Network n = deepen_network(start, spec.layers);
+    n.provenance.erase("training");
+    n.provenance["init"] = {{"from", repo_relative(dir)}, {"layers", start.layers()}, {"network_sha256", sha256_file(dir / "network.json")}};
+    return n;
+  }
   const sparse::Dictionary full = sparse::load_dictionary(spec.dictionary);
   sparse::Dictionary d = full;
   if (spec.atoms_per_psi < full.size()) {
@@ -412,10 +452,14 @@ Network initial_network(const ListaTrainSpec& spec) {
 }
 
 Network train_lista(const ListaTrainSpec& spec, const fs::path& out, const fs::path& work, TrainReport* report) {
-  for (const auto& d : spec.datasets) simulate::ensure_dataset(d);
-  spdlog::info("LISTA {}: ISTA start from {} ({} Psi x {} atoms, T = {})", spec.name, spec.dictionary.string(), spec.psis.size(),
-               spec.atoms_per_psi, spec.layers);
+  // The start first: a start model that does not fit the spec fails before any dataset is built.
   const Network init = initial_network(spec);
+  for (const auto& d : spec.datasets) simulate::ensure_dataset(d);
+  if (spec.init_from.empty())
+    spdlog::info("LISTA {}: ISTA start from {} ({} Psi x {} atoms, T = {})", spec.name, spec.dictionary.string(), spec.psis.size(),
+                 spec.atoms_per_psi, spec.layers);
+  else
+    spdlog::info("LISTA {}: start from the trained {}, deepened to T = {}", spec.name, spec.init_from, spec.layers);
   TrainingPairs train, val;
   for (const auto& d : spec.datasets) {
     append_pairs(train, pairs_from_dataset(d.dir, "train", spec.camera.sensor.cfa, spec.pairs));

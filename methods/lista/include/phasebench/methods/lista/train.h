@@ -93,6 +93,10 @@ struct ListaTrainSpec {
   std::vector<simulate::DatasetRef> datasets;  // built from their spec when missing
   PairOptions pairs;
   TrainOptions train;
+  // A trained model to start from instead of ISTA (a name in models/lista or a folder): its layers
+  // first, the layers it lacks as copies of its last one (S and threshold), so a deeper network
+  // begins where a shallower one ended rather than at ISTA. Empty: the ISTA start.
+  std::string init_from;
   nlohmann::json resolved;  // the spec with every default filled in
 };
 ListaTrainSpec parse_lista_train_spec(const nlohmann::json& j);
@@ -103,7 +107,9 @@ ListaTrainSpec load_lista_train_spec(const std::filesystem::path& file);
 Network train_lista(const ListaTrainSpec& spec, const std::filesystem::path& out, const std::filesystem::path& work,
                     TrainReport* report = nullptr);
 
-// The ISTA start of a spec (also what `train lista` would begin from).
+// The start of a spec (what `train lista` begins from): the ISTA network, or init_from extended.
 Network initial_network(const ListaTrainSpec& spec);
+// A trained network deepened to `layers`: the added layers repeat its last S and threshold vector.
+Network deepen_network(const Network& net, int layers);
 
 }  // namespace phasebench::lista
