@@ -8,6 +8,7 @@
 # out/render-fcn` first); t4-psi8-values-renders t8-psi8-values-renders for the Table-2 condition's
 # models (thesis-kowa in value space: the natural images' values and the same 60 renders' 8-bit sRGB values);
 # t4-blind-values t8-blind-values for the value-space blind models (Psi 0...8, natural images' values).
+# t8-psi8-values-renders starts from the trained t4-psi8-values-renders ("init_from"): name the T = 4 first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
