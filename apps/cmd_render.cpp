@@ -5,6 +5,7 @@
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/render/postprocess.h"
 #include "phasebench/render/render.h"
 
@@ -127,7 +128,7 @@ void register_render(CLI::App& app) {
       // Each render was exposed on its own (meta.post.exposure_scale, a percentile of its own noisy
       // pixels): bring b and the reference to a's exposure so that only render noise differs.
       auto scale_of = [](const fs::path& d) {
-        const auto m = nlohmann::json::parse(read_text_file(d / "meta.json"));
+        const auto m = load_json_file((d / "meta.json").string());
         return m.contains("post") ? m["post"].value("exposure_scale", 1.0) : 1.0;
       };
       auto load = [&](const fs::path& d, double to_scale) {

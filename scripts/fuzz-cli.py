@@ -38,6 +38,12 @@ def main():
     open(f"{D}/notjson.json", "w").write("this is { not json")
     open(f"{D}/empty.json", "w").write("")
     open(f"{D}/spec.json", "w").write('{"kind": "uniform", "sources": ["%s/rgb.png"], "psi": [2]}' % D)
+    # A model folder whose description files are damaged (LISTA, dictionary, FCN, render scene).
+    os.makedirs(f"{D}/damaged_model")
+    for f in ("network.json", "dictionary.json", "model.json", "meta.json", "spec.json"):
+        open(f"{D}/damaged_model/{f}", "w").write('{"patch": 8,')
+    for f in ("dictionary.npy", "w.npy", "depth.exr"):
+        open(f"{D}/damaged_model/{f}", "wb").write(b"\x93NUMPY")
     r = subprocess.run([B, "--log-level", "error", "simulate", "--rgb", f"{D}/rgb.png", "--psi", "2", "--out", f"{D}/sim"],
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -84,7 +90,7 @@ def main():
         ]
         if v != "0":  # --limit 0 is valid (every item): the whole reproduction, minutes on a clean clone
             cases.append(["reproduce", "sparse", "--limit", v, "--out", f"{o}/rs"])
-    for name in ["notjson.json", "empty.json", "spec.json", "rgb.png", "truncated.png", "huge_header.png", "no_such_file"]:
+    for name in ["notjson.json", "empty.json", "spec.json", "rgb.png", "truncated.png", "huge_header.png", "no_such_file", "damaged_model"]:
         p = f"{D}/{name}"
         cases += [
             ["restore", "--method", "external", "--descriptor", p, "--raw", raw, "--out", f"{o}/r.png"],

@@ -14,6 +14,7 @@
 #include "phasebench/core/error.h"
 #include "phasebench/core/folder_lock.h"
 #include "phasebench/core/image_io.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/core/progress.h"
 #include "phasebench/core/rng.h"
 #include "phasebench/core/sha256.h"
@@ -238,7 +239,7 @@ json redenoise_scene(const fs::path& scene, const fs::path& out, const DenoiseOp
       throw UsageError("--scene: " + (passes / f).string() + " missing (render the set with --keep-passes)");
   if (!fs::exists(scene / "meta.json") || !fs::exists(scene / "depth.exr")) throw UsageError("--scene: " + scene.string() + " is not a finished render");
   if (fs::weakly_canonical(scene) == fs::weakly_canonical(out)) throw UsageError("--out: must differ from --scene (the render is kept)");
-  json meta = json::parse(read_text_file(scene / "meta.json"));
+  json meta = load_json_file((scene / "meta.json").string());
   Image rgb = read_image(passes / "rgb_render.exr", ReadOptions{{"R", "G", "B"}});
   for (float& v : rgb.data) v = std::max(v, 0.0f);
   const Image albedo = read_image(passes / "albedo_render.exr", ReadOptions{{"R", "G", "B"}});
@@ -334,7 +335,7 @@ json render_scene(const json& spec, const fs::path& dir, const RenderOptions& op
   write_image(dir / "rgb.exr", rgb);
   write_image(dir / "depth.exr", z);
   write_image(dir / "preview.png", linear_to_srgb(rgb));
-  const json info = json::parse(read_text_file(work / "scene_info.json"));
+  const json info = load_json_file((work / "scene_info.json").string());
   // The raw passes stay with --keep-passes, so the frame can be denoised again (render-denoise).
   fs::remove_all(dir / "passes");
   if (opt.keep_passes) fs::rename(work, dir / "passes");
@@ -418,7 +419,12 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
     const fs::path dir = out / "items" / id;
     const json spec = preset_scene_spec(p, cam, i, seed, opt);
     const auto finished = [&] {
-      return fs::exists(dir / "meta.json") && fs::exists(dir / "spec.json") && json::parse(read_text_file(dir / "spec.json")) == spec;
+      if (!fs::exists(dir / "meta.json") || !fs::exists(dir / "spec.json")) return false;
+      try {
+        return load_json_file((dir / "spec.json").string()) == spec;
+      } catch (const ConfigError&) {  // a damaged spec.json: the scene is rendered again
+        return false;
+      }
     };
     const auto skip = [&] {
       ++rep.skipped;

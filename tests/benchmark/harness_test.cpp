@@ -147,7 +147,22 @@ TEST(Regress, HistoryAppendsOneLinePerRun) {
     ++n;
   }
   EXPECT_EQ(n, 2);
+  // A damaged history is refused with its file and line named, not a raw parser message.
+  const fs::path svg = fs::temp_directory_path() / "phasebench_regress_history.svg";
+  for (const char* bad : {"{\"report\": {\"rows\": [", "{\"report\": 3}"}) {
+    std::ofstream(h, std::ios::app) << bad << "\n";
+    try {
+      plot_history(h, svg);
+      ADD_FAILURE() << "plotted a history ending in " << bad;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+    }
+    fs::remove(h);
+    append_history(h, r, {{"commit", "abc"}, {"date_utc", "2026-12-14"}});
+    append_history(h, r, {{"commit", "def"}, {"date_utc", "2026-12-15"}});
+  }
   fs::remove(h);
+  fs::remove(svg);
 }
 
 TEST(Harness, SuiteValidationNamesTheField) {

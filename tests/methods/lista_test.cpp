@@ -358,6 +358,16 @@ TEST(ListaModel, SaveLoadRoundTripAndTamperingIsCaught) {
     EXPECT_NE(std::string(e.what()).find("theta.npy"), std::string::npos) << e.what();
   }
   EXPECT_THROW(load_network(dir / "missing"), UsageError);
+  // A damaged or foreign network.json is named in a plain error, not a raw parser message.
+  for (const char* text : {"{\"patch\": 8,", "[]", "{\"patch\": \"eight\"}"}) {
+    std::ofstream(dir / "network.json") << text;
+    try {
+      load_network(dir);
+      ADD_FAILURE() << "loaded a network.json of " << text;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("network.json"), std::string::npos) << e.what();
+    }
+  }
   fs::remove_all(dir);
 }
 

@@ -184,6 +184,16 @@ TEST(Dictionary, ShippedModelLoadsAndIsCheckedAgainstItsHash) {
     f.put('\x7f');
   }
   EXPECT_THROW(load_dictionary(tmp), UsageError);
+  // A damaged or foreign dictionary.json is named in a plain error, not a raw parser message.
+  for (const char* text : {"{\"patch\": 8,", "[1, 2]", "{\"patch\": \"eight\", \"channels\": 3}"}) {
+    std::ofstream(tmp / "dictionary.json") << text;
+    try {
+      load_dictionary(tmp);
+      ADD_FAILURE() << "loaded a dictionary.json of " << text;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("dictionary.json"), std::string::npos) << e.what();
+    }
+  }
   fs::remove_all(tmp);
 }
 

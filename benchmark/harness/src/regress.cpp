@@ -10,6 +10,7 @@
 #include "phasebench/benchmark/stats.h"
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/core/shell.h"
 #include "phasebench/reports/plot.h"
 
@@ -184,19 +185,26 @@ void plot_history(const fs::path& history, const fs::path& svg) {
   std::ifstream f(history);
   std::string line;
   std::map<std::string, reports::Series> series;
-  int k = 0;
+  int k = 0, line_no = 0;
   while (std::getline(f, line)) {
+    ++line_no;
     if (line.empty()) continue;
-    const json j = json::parse(line);
-    for (const auto& r : j["report"]["rows"]) {
-      const std::string key = r["name"].get<std::string>() + " " + r["metric"].get<std::string>();
-      auto& s = series[key];
-      s.title = key;
-      s.style = "linespoints";
-      s.x.push_back(k);
-      // Relative to the baseline of that run, so different metrics share one axis.
-      const double b = r["baseline"].get<double>(), c = r["current"].get<double>();
-      s.y.push_back(b != 0 ? c / b : 1.0);
+    const std::string where = history.string() + " line " + std::to_string(line_no);
+    const json j = parse_json(line, where);  // a damaged history is named, not a raw parser message
+    try {
+      for (const auto& r : j.at("report").at("rows")) {
+        if (!r.at("baseline").is_number() || !r.at("current").is_number()) continue;  // NaN is written as null
+        const std::string key = r.at("name").get<std::string>() + " " + r.at("metric").get<std::string>();
+        auto& s = series[key];
+        s.title = key;
+        s.style = "linespoints";
+        s.x.push_back(k);
+        // Relative to the baseline of that run, so different metrics share one axis.
+        const double b = r.at("baseline").get<double>(), c = r.at("current").get<double>();
+        s.y.push_back(b != 0 ? c / b : 1.0);
+      }
+    } catch (const json::exception& e) {
+      throw UsageError(where + ": not a regress history record (" + std::string(e.what()) + ")");
     }
     ++k;
   }

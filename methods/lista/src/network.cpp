@@ -6,6 +6,7 @@
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/core/npy.h"
 #include "phasebench/core/paths.h"
 #include "phasebench/core/sha256.h"
@@ -211,7 +212,7 @@ Network load_network(const fs::path& dir) {
   const fs::path meta = dir / "network.json";
   if (!fs::exists(meta))
     throw UsageError("LISTA model " + dir.string() + ": no network.json (train one with `phasebench train lista`)");
-  json j = json::parse(read_text_file(meta));
+  const json j = load_json_file(meta.string());  // a corrupt file is named, not a raw parser message
   Network n;
   try {
     n.patch = j.at("patch").get<int>();

@@ -9,6 +9,7 @@
 
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
+#include "phasebench/core/json_fields.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/npy.h"
 #include "phasebench/core/paths.h"
@@ -175,9 +176,13 @@ Dictionary load_dictionary(const fs::path& dir) {
                      "`phasebench sparse train`)");
   Dictionary d;
   d.dir = dir;
-  d.provenance = nlohmann::json::parse(read_text_file(meta));
-  d.patch = d.provenance.at("patch").get<int>();
-  d.channels = d.provenance.at("channels").get<int>();
+  d.provenance = load_json_file(meta.string());  // a corrupt file is named, not a raw parser message
+  try {
+    d.patch = d.provenance.at("patch").get<int>();
+    d.channels = d.provenance.at("channels").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError("dictionary " + meta.string() + ": " + e.what());
+  }
   if (d.provenance.contains("dictionary_sha256") && d.provenance["dictionary_sha256"] != sha256_file(arr))
     throw UsageError("dictionary " + dir.string() + ": dictionary.npy does not match the SHA-256 in dictionary.json");
   const NpyArray a = read_npy(arr);
