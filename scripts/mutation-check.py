@@ -240,6 +240,9 @@ MUTANTS = [
      "Network initial_network(const ListaTrainSpec& spec) {\n  if (!spec.init_from.empty()) {",
      "Network initial_network(const ListaTrainSpec& spec) {\n  if (false) {",
      "phasebench_lista_train", [("lista_test", "ListaTraining.WarmStart*")]),
+    ("lista-transpose-keeps-target", "methods/lista/src/train.cpp",
+     "o.target.row(c * p2 + x * p + y) = t.target.row(c * p2 + y * p + x);", "o.target.row(c * p2 + y * p + x) = t.target.row(c * p2 + y * p + x);",
+     "phasebench_lista_train", [("lista_test", "ListaTraining.Transposed*")]),
 ]
 
 

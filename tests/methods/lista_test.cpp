@@ -278,6 +278,51 @@ TEST(ListaTraining, ResumesFromItsCheckpoint) {
   fs::remove_all(dir);
 }
 
+// --- transposed pairs are the pairs of the transposed scene (radially symmetric optics, RGGB) ---
+TEST(ListaTraining, TransposedPairsArePairsOfTheTransposedScene) {
+  static simulate::PsfCache psfs(kowa());
+  simulate::Sensor quiet = kowa().config().sensor;
+  quiet.noise.awgn_sigma_dn = 0;  // noise-free: the two captures must agree pixel for pixel
+  const int n = 96;
+  const Image aif = crop(read_linear_rgb(kShared / "kodak" / "kodim13.png"), 300, 200, n, n);
+  Image aif_t(n, n, 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      for (int c = 0; c < 3; ++c) aif_t.at(x, y, c) = aif.at(y, x, c);
+  const auto map = simulate::constant_psi_map(kowa().config(), n, n, 8);
+  const auto a = simulate::simulate_capture(aif, map, psfs, quiet, {}, 1), b = simulate::simulate_capture(aif_t, map, psfs, quiet, {}, 1);
+  PairOptions po;
+  po.stride = 4;
+  po.max_per_item = 0;  // every origin, in row-major order
+  po.srgb_weight = true;
+  const TrainingPairs pa = pairs_from_capture(a.raw, a.aif, Cfa::RGGB, po), pb = pairs_from_capture(b.raw, b.aif, Cfa::RGGB, po);
+  const TrainingPairs ta = transposed_pairs(pa, 8);
+  const int per_row = (n - 8) / 4 + 1;
+  ASSERT_EQ(pa.size(), std::size_t(per_row * per_row));
+  double worst_y = 0, worst_t = 0, worst_w = 0;
+  std::size_t rounding_flips = 0;
+  for (int i = 0; i < per_row; ++i)
+    for (int j = 0; j < per_row; ++j) {
+      const Eigen::Index k = i * per_row + j, kt = j * per_row + i;  // origin (x, y) -> (y, x)
+      const Eigen::VectorXf dy = (ta.y.col(k) - pb.y.col(kt)).cwiseAbs();
+      rounding_flips += std::size_t((dy.array() > 1e-4f).count());  // 8-bit rounding may flip on a float tie
+      worst_y = std::max(worst_y, double(dy.maxCoeff()));
+      worst_t = std::max(worst_t, double((ta.target.col(k) - pb.target.col(kt)).cwiseAbs().maxCoeff()));
+      worst_w = std::max(worst_w, double((ta.weight.col(k) - pb.weight.col(kt)).cwiseAbs().maxCoeff()));
+    }
+  EXPECT_LT(worst_y, 1.01 / 255) << "raw patches of the transposed scene";
+  EXPECT_LE(rounding_flips, pa.y.size() / 1000);
+  EXPECT_LT(worst_t, 2e-3) << "sharp targets (minus the raw DC) of the transposed scene";
+  EXPECT_LT(worst_w, 1e-3);
+  // Transposing twice is the identity; the spec refuses cameras whose PSFs are not symmetric.
+  EXPECT_EQ((transposed_pairs(ta, 8).target - pa.target).cwiseAbs().maxCoeff(), 0.0f);
+  nlohmann::json j = {{"name", "t"}, {"datasets", {{{"dir", "d"}}}}, {"pairs", {{"transpose", true}}}};
+  EXPECT_TRUE(parse_lista_train_spec(j).pairs.transpose);
+  EXPECT_EQ(parse_lista_train_spec(j).resolved.at("pairs").at("transpose"), true);
+  j["output"] = "ycbcr422";
+  EXPECT_THROW(parse_lista_train_spec(j), UsageError);
+}
+
 // --- a deeper network can start where a trained shallower one ended (spec "init_from") ---
 TEST(ListaTraining, WarmStartDeepensTheTrainedNetwork) {
   Network net = network_from_ista(ista_dictionary(small_dictionary({8}), -1, 0.01), 3, Output::Rgb);

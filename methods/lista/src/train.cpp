@@ -75,7 +75,26 @@ TrainingPairs pairs_from_capture(const Image& raw, const Image& aif, simulate::C
     t.target = x.cast<float>();
   else
     t.target = (rgb_to_ycbcr422(p) * x).cast<float>();
+  if (opt.transpose) append_pairs(t, transposed_pairs(t, p));
   return t;
+}
+
+TrainingPairs transposed_pairs(const TrainingPairs& t, int p) {
+  const Eigen::Index n = Eigen::Index(t.size()), p2 = p * p;
+  if (t.y.rows() != p2 || t.target.rows() != 3 * p2) throw UsageError("pairs.transpose: needs RGB pairs of p x p patches");
+  TrainingPairs o;
+  o.y.resize(t.y.rows(), n);
+  o.target.resize(t.target.rows(), n);
+  if (t.weight.size()) o.weight.resize(t.weight.rows(), n);
+  for (int y = 0; y < p; ++y)
+    for (int x = 0; x < p; ++x) {
+      o.y.row(x * p + y) = t.y.row(y * p + x);
+      for (int c = 0; c < 3; ++c) {
+        o.target.row(c * p2 + x * p + y) = t.target.row(c * p2 + y * p + x);
+        if (t.weight.size()) o.weight.row(c * p2 + x * p + y) = t.weight.row(c * p2 + y * p + x);
+      }
+    }
+  return o;
 }
 
 void append_pairs(TrainingPairs& into, const TrainingPairs& more) {
@@ -341,9 +360,21 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
     if (s.pairs.stride % 2) config_fail("pairs.stride", "must be even (CFA phase 0)");
     s.pairs.max_per_item = p->integer("max_per_item", 0, 10000000, 20000);
     s.pairs.srgb_weight = p->boolean("srgb_weight", true);
+    s.pairs.transpose = p->boolean("transpose", false);
     p->finish();
   }
   s.pairs.output = s.output;
+  if (s.pairs.transpose) {
+    // A transposed capture is a capture of the transposed scene only when the optics and the CFA
+    // are symmetric about the diagonal.
+    if (s.output != Output::Rgb) config_fail("pairs.transpose", "needs output rgb (4:2:2 chroma is subsampled along x only)");
+    if (s.camera.sensor.cfa != simulate::Cfa::RGGB && s.camera.sensor.cfa != simulate::Cfa::BGGR)
+      config_fail("pairs.transpose", "the camera's CFA " + simulate::to_string(s.camera.sensor.cfa) + " is not its own transpose (RGGB and BGGR are)");
+    for (const auto& [index, coefficient] : s.camera.zernike_rad)
+      if (coefficient != 0 && index != 1 && index != 4 && index != 9 && index != 16 && index != 25 && index != 36 && index != 37)
+        config_fail("pairs.transpose", "the camera's Zernike term " + std::to_string(index) +
+                                           " is not rotationally symmetric, so its PSFs are not their own transpose");
+  }
   if (auto t = f.object("train")) {
     s.train.epochs = t->integer("epochs", 1, 10000, 20);
     s.train.batch = t->integer("batch", 1, 1 << 20, 256);
@@ -377,6 +408,7 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
                   {"max_steps", s.train.max_steps}}},
                 {"seed", s.train.seed}};
   for (const auto& d : s.datasets) s.resolved["datasets"].push_back({{"dir", d.dir.string()}, {"spec", d.spec.string()}});
+  if (s.pairs.transpose) s.resolved["pairs"]["transpose"] = true;  // absent when off: older specs keep their keys
   if (!s.init_from.empty()) {
     // The start model's weights are part of the spec: retraining it invalidates this one's checkpoint.
     const fs::path dir = resolve_model("lista", s.init_from);

@@ -38,6 +38,10 @@ struct PairOptions {
   // to first order the loss is then the MSE in sRGB, the space Table 2 is scored in. Linear
   // MSE spends the network's capacity on bright patches that sRGB compresses.
   bool srgb_weight = true;
+  // Also each pair transposed (x <-> y in the raw and the sharp patch). Exact for a camera whose PSFs
+  // are symmetric about the diagonal (a radially symmetric pupil: rings, defocus, no astigmatism or
+  // coma) and a CFA the transpose maps onto itself (RGGB, BGGR); refused otherwise. RGB output only.
+  bool transpose = false;
   std::uint64_t seed = 1;
 };
 // Pairs from the items of one split ("train" | "test" | "all") of a built dataset (uniform, images
@@ -47,6 +51,8 @@ TrainingPairs pairs_from_dataset(const std::filesystem::path& dir, const std::st
 // Pairs from one in-memory capture (tests, calibration).
 TrainingPairs pairs_from_capture(const Image& raw, const Image& aif, simulate::Cfa cfa, const PairOptions& opt);
 void append_pairs(TrainingPairs& into, const TrainingPairs& more);
+// Every pair with x and y swapped in the raw and the sharp (RGB) patch (PairOptions::transpose).
+TrainingPairs transposed_pairs(const TrainingPairs& t, int patch);
 
 struct TrainOptions {
   int epochs = 20;
