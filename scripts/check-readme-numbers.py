@@ -821,7 +821,7 @@ CHECKS = [
       pt60("fixed-60-filter1.5", "mad"), pt60("fixed-60-filter1.5", "lo"), pt60("fixed-60-filter1.5", "hi"),
       pt60("fixed-60-filter1.5", "neg_change"), pt60("fixed-60-filter1.5", "neg_change_lo"), pt60("fixed-60-filter1.5", "change_hi")],
      [0.005] * 6 + [0.05] * 3),
-    (r"Under the Table-2 condition \(thesis-kowa in value space, `kodak-uniform-psi8-values`: raw ([\d.]+) against\nthe thesis's 22\.63 dB\) the LISTA models made for it lead: T = 4 ([\d.]+) dB / ([\d.]+) \(the thesis 25\.86 / 0\.81\),\nT = 8 ([\d.]+) \(26\.16; since 2026-12-24 started from the trained T = 4\), blind OMP with the values dictionary ([\d.]+) \(25\.80\), the hyper-Laplacian told Ψ ([\d.]+),\nWiener told Ψ ([\d.]+); the diffraction ceiling there is ([\d.]+) dB",
+    (r"Under the Table-2 condition \(thesis-kowa in value space, `kodak-uniform-psi8-values`: raw ([\d.]+) against\nthe thesis's 22\.63 dB\) the LISTA models made for it lead: T = 4 ([\d.]+) dB / ([\d.]+) \(the thesis 25\.86 / 0\.81\),\nT = 8 ([\d.]+) \(26\.16; since 2026-12-24 started from the trained T = 4, both on transposed pairs too\), blind OMP with the values dictionary ([\d.]+) \(25\.80\), the hyper-Laplacian told Ψ ([\d.]+),\nWiener told Ψ ([\d.]+); the diffraction ceiling there is ([\d.]+) dB",
      [lbm(VALUES, "demosaic", "psnr_db"), lbm(VALUES, "lista-t4-values", "psnr_db"), lbm(VALUES, "lista-t4-values", "ssim"),
       lbm(VALUES, "lista-t8-values", "psnr_db"), lbm(VALUES, "omp-blind-values", "psnr_db"), lbm(VALUES, "hyper-laplacian-psi-map", "psnr_db"),
       lbm(VALUES, "wiener-psi", "psnr_db"), lbm(VALUES, "diffraction-ceiling", "psnr_db")], [0.005, 0.005, 0.0005] + [0.005] * 5),
@@ -862,9 +862,9 @@ CHECKS = [
      [0.005, 0.005, 0.005, 0.005, 0.0005, 0.05]),
     (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      values_table_row("omp-blind-values") + [t2("lista", "omp-blind-values", "seconds_per_image", dataset=VALUES)], GTOL + [0.005]),
-    (r"\| \*\*LISTA T = 4\*\* \(values and renders\) \| \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* \| \*\*\+([\d.]+)\*\* \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+    (r"\| LISTA T = 4 \(values and renders\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      values_table_row("lista-t4-psi8-values-renders") + [t2("lista", "lista-t4-psi8-values-renders", "seconds_per_image", dataset=VALUES)], GTOL + [0.0005]),
-    (r"\| LISTA T = 8 \(values and renders\), started from the trained T = 4 \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+    (r"\| \*\*LISTA T = 8\*\* \(values and renders\), started from the trained T = 4 \| \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* \| \*\*\+([\d.]+)\*\* \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      values_table_row("lista-t8-psi8-values-renders") + [t2("lista", "lista-t8-psi8-values-renders", "seconds_per_image", dataset=VALUES)], GTOL + [0.0005]),
     (r"\| LISTA T = 4 / T = 8, natural images' values only \| ([\d.]+) / ([\d.]+) \| \+([\d.]+) / \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [t2("lista", "lista-t4-psi8-values", "psnr_db", dataset=VALUES), t2("lista", "lista-t8-psi8-values", "psnr_db", dataset=VALUES),
@@ -872,13 +872,13 @@ CHECKS = [
      [t2("lista", "lista-t4-psi8-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")] +
      [t2("lista", "lista-t8-psi8-values", "seconds_per_image", dataset=VALUES)], [0.005] * 4 + [0.0005] * 4 + [0.0005]),
     (r"\| 16-bit fixed point, each of the four models \| within ([\d.]+) dB of float \|", [lambda: max_fixed_gap(VALUES)], [0.0001]),
-    (r"paired over the 16 images \+([\d.]+) \[−([\d.]+), \+([\d.]+)\] dB, (\d+) of 16 images;[\s\S]{0,120}the renders add \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB to T = 4 and \+([\d.]+)\n\[\+([\d.]+), \+([\d.]+)\] to T = 8",
-     [paired_value("lista-t8-kowa-values-renders:lista-t4-kowa-values-renders", None),
-      lambda: -paired_value("lista-t8-kowa-values-renders:lista-t4-kowa-values-renders", 0)(),
-      paired_value("lista-t8-kowa-values-renders:lista-t4-kowa-values-renders", 1),
-      lambda: load("reports/table2-conditions/values/paired.json")["pairs"]["lista-t8-kowa-values-renders:lista-t4-kowa-values-renders"]["better"]] +
-     [paired_value(k, i) for k in ("lista-t4-kowa-values-renders:lista-t4-kowa-values", "lista-t8-kowa-values-renders:lista-t8-kowa-values") for i in (None, 0, 1)],
-     [0.0005, 0.0005, 0.0005, 0] + [0.005] * 6),
+    (r"paired over the 16 images \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB\nabove T = 4, on (\d+) of 16 images[\s\S]{0,400}?transposed pairs together add \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB to T = 4 and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] to T = 8 over the\nnatural images alone \((\d+) and (\d+) of 16 images\)",
+     [paired_value("lista-t8-kowa-values-renders:lista-t4-kowa-values-renders", i) for i in (None, 0, 1)] +
+     [lambda: load("reports/table2-conditions/values/paired.json")["pairs"]["lista-t8-kowa-values-renders:lista-t4-kowa-values-renders"]["better"]] +
+     [paired_value(k, i) for k in ("lista-t4-kowa-values-renders:lista-t4-kowa-values", "lista-t8-kowa-values-renders:lista-t8-kowa-values") for i in (None, 0, 1)] +
+     [(lambda k: (lambda: load("reports/table2-conditions/values/paired.json")["pairs"][k]["better"]))(k)
+      for k in ("lista-t4-kowa-values-renders:lista-t4-kowa-values", "lista-t8-kowa-values-renders:lista-t8-kowa-values")],
+     [0.0005, 0.0005, 0.0005, 0] + [0.005] * 6 + [0, 0]),
     (r"\| error of G = 10: max / peak, missed \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \| ([\d.]+), ([\d.]+) \|",
      [grouped(10, s, k) for s in range(5) for k in ("max_err", "missed")], [0.00005, 0.0005] * 5),
     (r"\| G = 10 \(Ψ 1.0\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \| (\d+) \(([\d.]+)×\) \|",
