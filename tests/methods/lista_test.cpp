@@ -377,6 +377,8 @@ TEST(ListaTraining, WarmStartDeepensTheTrainedNetwork) {
   k = j;
   k["init_from"] = (dir / "missing").string();
   EXPECT_NE(msg(k).find("init_from"), std::string::npos) << msg(k);
+  k["init_from"] = "";  // an empty name is a mistake, not "start from ISTA"
+  EXPECT_NE(msg(k).find("init_from"), std::string::npos) << msg(k);
   fs::remove_all(dir);
 }
 

@@ -387,7 +387,9 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
   }
   s.train.seed = std::uint64_t(f.integer("seed", 0, 1 << 30, 1));
   s.pairs.seed = derive_seed(s.train.seed, 7);
+  const bool has_init = f.has("init_from");
   s.init_from = f.string("init_from", {}, std::string());
+  if (has_init && s.init_from.empty()) config_fail("init_from", "must name a trained LISTA model (leave the field out for the ISTA start)");
   f.finish();
   s.resolved = {{"name", s.name},
                 {"camera", s.camera.name},
