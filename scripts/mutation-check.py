@@ -243,6 +243,9 @@ MUTANTS = [
     ("lista-transpose-keeps-target", "methods/lista/src/train.cpp",
      "o.target.row(c * p2 + x * p + y) = t.target.row(c * p2 + y * p + x);", "o.target.row(c * p2 + y * p + x) = t.target.row(c * p2 + y * p + x);",
      "phasebench_lista_train", [("lista_test", "ListaTraining.Transposed*")]),
+    ("lista-transpose-any-pupil", "methods/lista/src/train.cpp",
+     "if (!simulate::Optics(s.camera).radially_symmetric())", "if (false)",
+     "phasebench_lista_train", [("lista_test", "ListaTraining.Transposed*")]),
 ]
 
 

@@ -321,6 +321,20 @@ TEST(ListaTraining, TransposedPairsArePairsOfTheTransposedScene) {
   EXPECT_EQ(parse_lista_train_spec(j).resolved.at("pairs").at("transpose"), true);
   j["output"] = "ycbcr422";
   EXPECT_THROW(parse_lista_train_spec(j), UsageError);
+  // Aberrations: defocus (Table 1 index 3) and spherical (8) keep the pupil symmetric; astigmatism (4) does not.
+  const fs::path cam = fs::temp_directory_path() / "phasebench_lista_transpose_camera.json";
+  j["output"] = "rgb";
+  j["camera"] = cam.string();
+  for (const auto& [index, allowed] : std::vector<std::pair<std::string, bool>>{{"3", true}, {"8", true}, {"4", false}, {"6", false}}) {
+    nlohmann::json c = kowa().config().to_json();
+    c["aberrations"] = {{"zernike_rad", {{index, 0.5}}}};
+    std::ofstream(cam) << c.dump();
+    if (allowed)
+      EXPECT_NO_THROW(parse_lista_train_spec(j)) << "Zernike " << index;
+    else
+      EXPECT_THROW(parse_lista_train_spec(j), UsageError) << "Zernike " << index;
+  }
+  fs::remove(cam);
 }
 
 // --- a deeper network can start where a trained shallower one ended (spec "init_from") ---

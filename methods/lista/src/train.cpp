@@ -370,10 +370,9 @@ ListaTrainSpec parse_lista_train_spec(const json& j) {
     if (s.output != Output::Rgb) config_fail("pairs.transpose", "needs output rgb (4:2:2 chroma is subsampled along x only)");
     if (s.camera.sensor.cfa != simulate::Cfa::RGGB && s.camera.sensor.cfa != simulate::Cfa::BGGR)
       config_fail("pairs.transpose", "the camera's CFA " + simulate::to_string(s.camera.sensor.cfa) + " is not its own transpose (RGGB and BGGR are)");
-    for (const auto& [index, coefficient] : s.camera.zernike_rad)
-      if (coefficient != 0 && index != 1 && index != 4 && index != 9 && index != 16 && index != 25 && index != 36 && index != 37)
-        config_fail("pairs.transpose", "the camera's Zernike term " + std::to_string(index) +
-                                           " is not rotationally symmetric, so its PSFs are not their own transpose");
+    if (!simulate::Optics(s.camera).radially_symmetric())  // the optics' own test: only defocus and spherical terms
+      config_fail("pairs.transpose", "the camera's pupil is not radially symmetric (an astigmatism, coma or tilt term), "
+                                     "so its PSFs are not their own transpose");
   }
   if (auto t = f.object("train")) {
     s.train.epochs = t->integer("epochs", 1, 10000, 20);
@@ -460,7 +459,8 @@ Network initial_network(const ListaTrainSpec& spec) {
                         std::to_string(spec.layers));
     Network n = deepen_network(start, spec.layers);
     n.provenance.erase("training");
-    n.provenance["init"] = {{"from", repo_relative(dir)}, {"layers", start.layers()}, {"network_sha256", sha256_file(dir / "network.json")}};
+    n.provenance["init"] = {{"from", repo_relative(dir)}, {"layers", start.layers()},
+                            {"network_sha256", spec.resolved.at("init_from").at("network_sha256")}};  // hashed once, by the parser
     return n;
   }
   const sparse::Dictionary full = sparse::load_dictionary(spec.dictionary);
