@@ -113,6 +113,15 @@ TEST(Registry, EveryBuiltInMethodIsMadeWithItsDefaults) {
   refused({{"method", "wiener-psi-map"}, {"max_layers", -1}}, "max_layers");
   refused({{"method", "hyper-laplacian-psi-map"}, {"lambda", "big"}}, "lambda");
   refused({{"method", "demosaic"}, {"algorithm", "nearest"}}, "algorithm");
+  // The patch DC: predicted or the raw's for omp / omp-psi, the truth's for the oracle only.
+  refused({{"method", "omp"}, {"dc", "truth"}}, "dc");
+  refused({{"method", "omp-oracle"}, {"dc", "raw"}}, "dc");
+  refused({{"method", "omp"}, {"dc", "predicted"}, {"decoder", "learned"}}, "dc");
+  EXPECT_THROW(make_method({{"method", "sparse-depth"}, {"dc", "predicted"}}), UsageError);
+  EXPECT_TRUE(make_method({{"method", "omp-oracle"}})->oracle());
+  EXPECT_FALSE(make_method({{"method", "omp"}, {"dc", "predicted"}})->oracle());
+  EXPECT_EQ(make_method({{"method", "omp-psi"}, {"dc", "predicted"}})->describe().value("dc", ""), "predicted");
+  EXPECT_FALSE(make_method({{"method", "omp"}})->describe().contains("dc"));  // the default's record as it was
 }
 
 // demosaic's "algorithm" picks the interpolation: the method's output is the sensor library's

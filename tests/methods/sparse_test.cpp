@@ -355,6 +355,122 @@ TEST(MultiFocus, LearnedContextBlurPredictsHeldOutBlurredPatchesBetterThanZeroCo
   EXPECT_LT(e_learned, 0.8 * e_zero) << "learned " << e_learned << " zero-context " << e_zero;
 }
 
+// The learned DC shift (MultiFocusOptions::predict_dc) predicts how far a held-out blurred patch's
+// per-channel mean lies from its sharp patch's: better than assuming no shift (what "dc": "raw" does).
+TEST(MultiFocus, LearnedDcShiftPredictsHeldOutPatchMeans) {
+  const simulate::Optics optics(kowa());
+  const Dictionary d = load_dictionary(kModel);
+  ContextTraining t = context_from_dictionary(d);
+  t.samples = 8000;
+  const double psi = 8;
+  std::vector<Eigen::MatrixXd> shift;
+  learn_blurred_atoms(d, optics, {psi}, t, &shift);
+  ASSERT_EQ(shift.size(), 1u);
+  ASSERT_EQ(shift[0].rows(), 3);
+  ASSERT_EQ(shift[0].cols(), d.atoms.cols());
+  const Image img = read_linear_rgb(kShared / "kodak" / "kodim07.png");  // held out
+  simulate::PsfCache psfs(optics);
+  simulate::ImagingOptions io;
+  io.model = simulate::BlurModel::Linear;
+  const Image blurred = simulate::form_coded_image(img, simulate::constant_psi_map(optics.config(), img.width, img.height, psi), psfs, io);
+  const Origins o = patch_grid(img.width, img.height, 8, 13);
+  Eigen::MatrixXd x = extract_patches(img, o, 8), y = extract_patches(blurred, o, 8);
+  const Eigen::MatrixXd dx = remove_channel_dc(x, 3), dy = remove_channel_dc(y, 3);
+  OmpOptions omp;
+  omp.max_atoms = 8;
+  const Eigen::MatrixXd z = BatchOmp(d.atoms).encode(x, omp).dense(d.size());
+  const Eigen::MatrixXd truth = dy - dx;
+  const double e_none = truth.squaredNorm(), e_learned = (truth - shift[0] * z).squaredNorm();
+  std::printf("patch-mean shift: none %.4g, learned %.4g (sum of squares)\n", e_none, e_learned);
+  EXPECT_LT(e_learned, 0.9 * e_none);  // measured 0.80 (2026-12-24): a modest predictor, but a real one
+  // The cache returns the same shift (memory), and asking for it leaves the atoms as they were.
+  std::vector<Eigen::MatrixXd> again;
+  const Eigen::MatrixXd a1 = learn_blurred_atoms(d, optics, {psi}, t)[0], a2 = learn_blurred_atoms(d, optics, {psi}, t, &again)[0];
+  EXPECT_EQ(a1, a2);
+  EXPECT_EQ(again[0], shift[0]);
+}
+
+// Through the dictionary's columns (what restore_edof reads): on held-out mosaic patches, the raw's
+// per-colour DC less the shift of each atom of the sharp code lies closer to the sharp patch's DC than
+// the raw's DC alone.
+TEST(MultiFocus, PredictedDcOfHeldOutMosaicPatchesIsCloserToTheSharpDc) {
+  const simulate::Optics optics(kowa());
+  const Dictionary d = load_dictionary(kModel);
+  MultiFocusOptions mo;
+  mo.psis = {8};
+  mo.context = context_from_dictionary(d);
+  mo.context.samples = 8000;
+  mo.predict_dc = true;
+  const MultiFocusDictionary dict(d, optics, mo);
+  const Image img = read_linear_rgb(kShared / "kodak" / "kodim07.png");  // held out
+  simulate::PsfCache psfs(optics);
+  simulate::ImagingOptions io;
+  io.model = simulate::BlurModel::Linear;
+  const Image raw = simulate::mosaic(
+      simulate::form_coded_image(img, simulate::constant_psi_map(optics.config(), img.width, img.height, 8), psfs, io),
+      optics.config().sensor.cfa);
+  const Origins o = patch_grid(img.width, img.height, 8, 14);  // even origins: CFA phase 0
+  Eigen::MatrixXd x = extract_patches(img, o, 8), y = extract_patches(raw, o, 8);
+  const Eigen::MatrixXd sharp_dc = remove_channel_dc(x, 3), raw_dc = remove_mosaic_dc(y, patch_cfa_colours(dict.cfa(), 0, 0, 8));
+  OmpOptions omp;
+  omp.max_atoms = 8;
+  const Eigen::MatrixXd z = BatchOmp(d.atoms).encode(x, omp).dense(d.size());
+  Eigen::MatrixXd shift = Eigen::MatrixXd::Zero(3, d.size());  // per sharp atom (dropped atoms: none)
+  for (const auto& c : dict.sub(0, 0).columns)
+    for (int ch = 0; ch < 3; ++ch) shift(ch, c.atom) = c.dc_shift[std::size_t(ch)];
+  const double e_raw = (raw_dc - sharp_dc).squaredNorm(), e_predicted = (raw_dc - shift * z - sharp_dc).squaredNorm();
+  std::printf("mosaic patch DC error: raw %.4g, predicted %.4g (sum of squares)\n", e_raw, e_predicted);
+  EXPECT_LT(e_predicted, 0.95 * e_raw);  // measured 0.90 (2026-12-24)
+}
+
+// With zero-context blur the model is exact for one atom over a flat surround: a patch c + A d (d a
+// sharp atom, c a colour) in a flat image of colour c images, noise-free, to c + crop(h * d) exactly,
+// so the predicted DC restores the patch's colour c where the raw's DC is off by the atom's blurred mean.
+TEST(Edof, PredictedDcRestoresTheColourOfAnAtomOnAFlatSurround) {
+  const simulate::Optics optics(kowa());
+  const Dictionary sharp = load_dictionary(kModel);
+  MultiFocusOptions mo;
+  mo.psis = {8};
+  MultiFocusDictionary plain(sharp, optics, mo);
+  mo.predict_dc = true;
+  MultiFocusDictionary predicted(sharp, optics, mo);
+  ASSERT_TRUE(predicted.predicts_dc());
+  const int W = 176, H = 176, x0 = 88, y0 = 88, p = 8, atom = 5;
+  const float colour[3] = {0.4f, 0.5f, 0.45f};
+  Image img(W, H, 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = colour[c];
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < p; ++y)
+      for (int x = 0; x < p; ++x) img.at(x0 + x, y0 + y, c) += 0.6f * float(sharp.atoms((c * p + y) * p + x, atom));
+  simulate::PsfCache psfs(optics);
+  simulate::ImagingOptions io;
+  io.model = simulate::BlurModel::Linear;
+  const Image raw = simulate::mosaic(
+      simulate::form_coded_image(img, simulate::constant_psi_map(optics.config(), W, H, 8), psfs, io), optics.config().sensor.cfa);
+  EdofOptions eo;
+  eo.stride = p;  // patches on the 8-px grid: (88, 88) is one of them, alone over its pixels
+  eo.sub = 0;
+  eo.noise_sigma_dn = 0.01;  // noise-free: an error target far below the atom's blurred energy
+  EdofStats st;
+  const Image a = restore_edof(raw, plain, eo), b = restore_edof(raw, predicted, eo, &st);
+  EXPECT_GT(st.mean_atoms, 0);
+  double raw_off = 0;
+  for (int c = 0; c < 3; ++c) {
+    double ma = 0, mb = 0;
+    for (int y = 0; y < p; ++y)
+      for (int x = 0; x < p; ++x) {
+        ma += a.at(x0 + x, y0 + y, c) / (p * p);
+        mb += b.at(x0 + x, y0 + y, c) / (p * p);
+      }
+    std::printf("channel %d: raw DC off by %.3g, predicted DC off by %.3g\n", c, ma - colour[c], mb - colour[c]);
+    EXPECT_NEAR(mb, colour[c], 2e-5) << "channel " << c;
+    raw_off += std::abs(ma - colour[c]);
+  }
+  EXPECT_GT(raw_off, 1e-3) << "the raw's DC should be off here";
+}
+
 // The disk cache beside the dictionary returns exactly what learning gives, for the same inputs only:
 // another Psi, camera or training set is another key.
 TEST(MultiFocus, ContextBlurDiskCacheIsExactAndKeyedByItsInputs) {
@@ -369,21 +485,31 @@ TEST(MultiFocus, ContextBlurDiskCacheIsExactAndKeyedByItsInputs) {
   ASSERT_TRUE(fs::exists(dir));
   std::size_t files = 0;
   for (const auto& f : fs::directory_iterator(dir)) files += f.path().extension() == ".npy";
-  EXPECT_EQ(files, 1u);
+  EXPECT_EQ(files, 2u);  // the atoms and, under "dc-" + their key, the DC shift
   // Another training set is another key: nothing to read, and nothing to learn from.
   ContextTraining none = t;
   none.files.clear();
   EXPECT_THROW(learn_blurred_atoms(d, optics, {2.5}, none), UsageError);
   // With the process's memory cleared the atoms come from the file: a value planted in it shows.
-  fs::path file;
-  for (const auto& f : fs::directory_iterator(dir)) file = f.path();
-  NpyArray a = read_npy(file);
-  reinterpret_cast<double*>(a.bytes.data())[0] += 1.0;
-  write_npy(file, a);
+  fs::path file, dc_file;
+  for (const auto& f : fs::directory_iterator(dir)) (f.path().filename().string().rfind("dc-", 0) == 0 ? dc_file : file) = f.path();
+  ASSERT_FALSE(file.empty());
+  ASSERT_FALSE(dc_file.empty());
+  std::vector<Eigen::MatrixXd> fresh_dc;
+  learn_blurred_atoms(d, optics, {2.5}, t, &fresh_dc);  // from memory
+  for (const fs::path& f : {file, dc_file}) {
+    NpyArray a = read_npy(f);
+    reinterpret_cast<double*>(a.bytes.data())[0] += 1.0;
+    write_npy(f, a);
+  }
   clear_learned_atoms_memory_cache();
-  const Eigen::MatrixXd again = learn_blurred_atoms(d, optics, {2.5}, t)[0];
+  std::vector<Eigen::MatrixXd> again_dc;
+  const Eigen::MatrixXd again = learn_blurred_atoms(d, optics, {2.5}, t, &again_dc)[0];
   EXPECT_EQ(again(0, 0), fresh(0, 0) + 1.0);
   EXPECT_EQ((again - fresh).cwiseAbs().maxCoeff(), 1.0);
+  ASSERT_EQ(again_dc.size(), 1u);
+  EXPECT_EQ(again_dc[0](0, 0), fresh_dc[0](0, 0) + 1.0);
+  EXPECT_EQ((again_dc[0] - fresh_dc[0]).cwiseAbs().maxCoeff(), 1.0);
   // The same learning without any cache gives the same atoms (the cache stores float64 exactly).
   ContextTraining uncached = t;
   uncached.cache_dir.clear();
@@ -392,7 +518,7 @@ TEST(MultiFocus, ContextBlurDiskCacheIsExactAndKeyedByItsInputs) {
   EXPECT_GT((other - fresh).cwiseAbs().maxCoeff(), 0.0);  // ... so it is learned, and differs
   files = 0;
   for (const auto& f : fs::directory_iterator(dir)) files += f.path().extension() == ".npy";
-  EXPECT_EQ(files, 1u);
+  EXPECT_EQ(files, 2u);
   fs::remove_all(dir);
 }
 
@@ -574,6 +700,69 @@ SparseCodes random_codes(int signals, int atoms, int max_count, std::mt19937& g)
   return z;
 }
 }  // namespace
+
+// The oracle (omp-oracle) on patches that do not overlap (stride 8: each pixel in one patch): with
+// the truth's DC and codes each patch is the truth's mean plus D times a plain Fig. 19 OMP of the
+// truth's DC-free patch over D; with the DC alone it is the plain restore shifted by a constant per
+// patch and channel, to the truth's mean; with the codes alone it is the former shifted likewise.
+TEST(Edof, OracleTakesTheTruthsDcAndCodesAsStated) {
+  const simulate::Optics optics(kowa());
+  const Dictionary sharp = load_dictionary(kModel);
+  const MultiFocusDictionary dict(sharp, optics, {});  // zero-context: no training images needed
+  const int W = 40, H = 32, p = 8;
+  Image truth(W, H, 3), raw(W, H, 1);
+  std::mt19937 g(5);
+  std::uniform_real_distribution<float> u(-0.03f, 0.03f);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c)
+        truth.at(x, y, c) = 0.5f + 0.1f * std::sin(0.7f * x + 1.3f * c) * std::cos(0.45f * y - c) + u(g);
+  for (float& v : raw.data) v = 0.5f + u(g);
+  EdofOptions eo;
+  eo.stride = p;
+  const Image plain = restore_edof(raw, dict, eo);
+  EdofOracle both{&truth, true, true}, dc_only{&truth, true, false}, codes_only{&truth, false, true};
+  const Image b = restore_edof(raw, dict, eo, nullptr, nullptr, &both);
+  const Image d = restore_edof(raw, dict, eo, nullptr, nullptr, &dc_only);
+  const Image k = restore_edof(raw, dict, eo, nullptr, nullptr, &codes_only);
+  OmpOptions omp;
+  omp.max_atoms = eo.max_atoms;
+  const int pp = p * p;
+  for (int y0 = 0; y0 < H; y0 += p)
+    for (int x0 = 0; x0 < W; x0 += p) {
+      Eigen::VectorXd t(3 * pp);
+      double mean[3] = {0, 0, 0};
+      for (int c = 0; c < 3; ++c)
+        for (int y = 0; y < p; ++y)
+          for (int x = 0; x < p; ++x) mean[c] += (t((c * p + y) * p + x) = truth.at(x0 + x, y0 + y, c)) / pp;
+      for (int c = 0; c < 3; ++c) t.segment(c * pp, pp).array() -= mean[c];
+      const PlainOmpResult r = plain_omp(sharp.atoms, t, omp);
+      Eigen::VectorXd want = Eigen::VectorXd::Zero(3 * pp);
+      for (std::size_t j = 0; j < r.atoms.size(); ++j) want += r.coefs[j] * sharp.atoms.col(r.atoms[j]);
+      for (int c = 0; c < 3; ++c) {
+        const double shift_d = d.at(x0, y0, c) - plain.at(x0, y0, c), shift_k = k.at(x0, y0, c) - b.at(x0, y0, c);
+        double mean_b = 0, mean_d = 0;
+        for (int y = 0; y < p; ++y)
+          for (int x = 0; x < p; ++x) {
+            const double w = std::clamp(mean[c] + want((c * p + y) * p + x), 0.0, 1.0);
+            ASSERT_NEAR(b.at(x0 + x, y0 + y, c), w, 1e-5) << x0 + x << "," << y0 + y << "," << c;
+            EXPECT_NEAR(d.at(x0 + x, y0 + y, c) - plain.at(x0 + x, y0 + y, c), shift_d, 1e-5);
+            EXPECT_NEAR(k.at(x0 + x, y0 + y, c) - b.at(x0 + x, y0 + y, c), shift_k, 1e-5);
+            mean_b += b.at(x0 + x, y0 + y, c) / pp;
+            mean_d += d.at(x0 + x, y0 + y, c) / pp;
+          }
+        EXPECT_NEAR(mean_b, mean[c], 1e-5);
+        EXPECT_NEAR(mean_d, mean[c], 1e-5);
+      }
+    }
+  // The truth must be the raw's size; the oracle decodes with the sharp atoms only.
+  const Image small(W - 2, H, 3, 0.5f);
+  EdofOracle bad{&small, true, false};
+  EXPECT_THROW(restore_edof(raw, dict, eo, nullptr, nullptr, &bad), Error);
+  LearnedDecoder dec;
+  for (int phase = 0; phase < 4; ++phase) dec.atoms[std::size_t(phase)] = physical_decoder(dict, phase);
+  EXPECT_THROW(restore_edof(raw, dict, eo, nullptr, &dec, &dc_only), UsageError);
+}
 
 TEST(Decoder, ThePhysicalDecoderRestoresWhatTheSharpAtomsRestore) {
   const simulate::Optics optics(kowa());

@@ -21,14 +21,27 @@ namespace {
 struct DictionaryChoice {
   std::filesystem::path dir;
   bool context = true;  // learned context blur (else zero-context)
-  static DictionaryChoice read(JsonFields& o) {
+  bool predict_dc = false;  // "dc": "predicted" (MultiFocusOptions::predict_dc), restore methods only
+  static DictionaryChoice read(JsonFields& o, bool restore = true) {
     DictionaryChoice d;
     d.dir = o.has("dictionary") ? std::filesystem::path(o.string("dictionary")) : default_dictionary_dir();
     if (!o.has("dictionary")) o.raw("dictionary");
     d.context = o.string("atom_blur", {"context", "zero"}, "context") == "context";
+    if (restore) d.predict_dc = o.string("dc", {"raw", "predicted"}, "raw") == "predicted";
     return d;
   }
-  json describe() const { return {{"dictionary", repo_relative(dir)}, {"atom_blur", context ? "context" : "zero"}}; }
+  json describe() const {
+    json j = {{"dictionary", repo_relative(dir)}, {"atom_blur", context ? "context" : "zero"}};
+    if (predict_dc) j["dc"] = "predicted";  // listed only when set, so the default's record stays as it was
+    return j;
+  }
+  MultiFocusOptions options(std::vector<double> psis, const ContextTraining& ctx) const {
+    MultiFocusOptions mo;
+    mo.psis = std::move(psis);
+    mo.context = ctx;
+    mo.predict_dc = predict_dc;
+    return mo;
+  }
   Dictionary load(ContextTraining* context_out) const {
     Dictionary d = load_dictionary(dir);
     if (context) *context_out = context_from_dictionary(d);
@@ -64,13 +77,25 @@ class Omp : public MethodBase {
     optics_ = &o;
     eo_.noise_sigma_dn = c.sensor.noise.awgn_sigma_dn;
     if (!told_) {
-      MultiFocusOptions mo;
-      mo.psis = psis_;
-      mo.context = context_;
-      blind_ = std::make_unique<MultiFocusDictionary>(sharp_, o, mo);
+      blind_ = std::make_unique<MultiFocusDictionary>(sharp_, o, dict_.options(psis_, context_));
       // The decoder learns from the dictionary's own training images, imaged through this camera.
       if (learned_decoder_) decoder_ = learn_decoder(*blind_, o, context_, eo_, decoder_training_);
     }
+  }
+  // omp-oracle: the blind pursuit with the DC and/or the codes taken from the truth (EdofOracle).
+  void set_oracle(bool dc, bool codes) {
+    oracle_.dc = dc;
+    oracle_.codes = codes;
+  }
+  bool oracle() const override { return oracle_.dc || oracle_.codes; }
+  json describe() const override {
+    json j = MethodBase::describe();
+    if (oracle()) {
+      j["dc"] = oracle_.dc ? "truth" : "raw";
+      j["codes"] = oracle_.codes ? "truth" : "raw";
+      j["oracle"] = "blind OMP with the patch DC and/or the codes taken from the truth";
+    }
+    return j;
   }
   void prepare_item(const MethodInput& in) override {
     if (told_) told_dictionary(in);
@@ -79,7 +104,12 @@ class Omp : public MethodBase {
     EdofStats st;
     MethodOutput o;
     const MultiFocusDictionary& d = told_ ? told_dictionary(in) : *blind_;
-    o.rgb = restore_edof(in.raw, d, eo_, &st, told_ ? nullptr : decoder_.get());
+    EdofOracle from_truth = oracle_;
+    if (oracle()) {
+      if (!in.aif_truth) throw Error(id_ + ": an oracle needs the all-in-focus truth (run it in the harness)");
+      from_truth.truth = in.aif_truth;
+    }
+    o.rgb = restore_edof(in.raw, d, eo_, &st, told_ ? nullptr : decoder_.get(), oracle() ? &from_truth : nullptr);
     o.stats = {{"psis", d.psis()}, {"patches", st.patches}, {"mean_atoms", st.mean_atoms}, {"sub_usage", st.sub_usage},
                {"dropped_atoms", d.dropped_atoms()}, {"seconds", st.seconds}};
     return o;
@@ -92,10 +122,7 @@ class Omp : public MethodBase {
     const double psi = std::round(median_psi(*in.psi_truth) * 10) / 10;
     auto it = told_dicts_.find(psi);
     if (it == told_dicts_.end()) {
-      MultiFocusOptions mo;
-      mo.psis = {psi};
-      mo.context = context_;
-      it = told_dicts_.emplace(psi, std::make_unique<MultiFocusDictionary>(sharp_, *optics_, mo)).first;
+      it = told_dicts_.emplace(psi, std::make_unique<MultiFocusDictionary>(sharp_, *optics_, dict_.options({psi}, context_))).first;
     }
     return *it->second;
   }
@@ -103,6 +130,7 @@ class Omp : public MethodBase {
   EdofOptions eo_;
   DictionaryChoice dict_;
   bool learned_decoder_ = false;
+  EdofOracle oracle_;
   std::shared_ptr<const LearnedDecoder> decoder_;
   DecoderTraining decoder_training_;
   Dictionary sharp_;
@@ -169,7 +197,21 @@ void register_sparse_methods(Registry& r) {
           }
           DictionaryChoice dict = DictionaryChoice::read(o);
           if (learned && !dict.context) throw UsageError(id + ": decoder \"learned\" needs atom_blur \"context\" (its training images)");
+          if (learned && dict.predict_dc) throw UsageError(id + ": dc \"predicted\" is for the sharp atoms; a learned decoder learns its own DC");
           return std::make_unique<Omp>(id, false, std::move(psis), eo, std::move(dict), learned, std::move(dt));
+        });
+  r.add("omp-oracle", Task::Restore,
+        "oracle: blind OMP with each patch's DC (\"dc\": \"truth\", the default) and/or its codes (\"codes\": \"truth\", OMP on the true patch "
+        "over the sharp atoms) from the truth: what limits the pursuit",
+        [](const std::string& id, JsonFields& o) {
+          auto psis = o.grid("psis", -1000, 1000, MultiFocusOptions{}.psis);
+          const EdofOptions eo = edof_options(o);
+          const bool dc = o.string("dc", {"raw", "truth"}, "truth") == "truth";
+          const bool codes = o.string("codes", {"raw", "truth"}, "raw") == "truth";
+          if (!dc && !codes) throw UsageError(id + ": an omp-oracle takes \"dc\" or \"codes\" from the truth (else it is omp)");
+          auto m = std::make_unique<Omp>(id, false, std::move(psis), eo, DictionaryChoice::read(o, false));
+          m->set_oracle(dc, codes);
+          return m;
         });
   r.add("omp-psi", Task::Restore, "sparse EDOF with the sub-dictionary of the image's median true Psi (told Psi)",
         [](const std::string& id, JsonFields& o) {
@@ -184,7 +226,7 @@ void register_sparse_methods(Registry& r) {
           so.max_atoms = o.integer("max_atoms", 1, 256, so.max_atoms);
           so.smooth_sigma_px = o.number("smooth_px", 0, 1000, so.smooth_sigma_px);
           so.min_texture = o.number("min_texture", 0, 1e9, so.min_texture);
-          return std::make_unique<SparseDepthMethod>(id, std::move(psis), so, DictionaryChoice::read(o));
+          return std::make_unique<SparseDepthMethod>(id, std::move(psis), so, DictionaryChoice::read(o, false));
         });
 }
 

@@ -172,23 +172,35 @@ void clear_learned_atoms_memory_cache() {
 }
 
 std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const simulate::Optics& optics,
-                                                 const std::vector<double>& psis, const ContextTraining& given) {
+                                                 const std::vector<double>& psis, const ContextTraining& given,
+                                                 std::vector<Eigen::MatrixXd>* dc_shift) {
   const std::string base = cache_key(sharp, optics, given);
   std::vector<std::string> keys;
   for (double psi : psis) keys.push_back(psi_key(base, psi));
   {
     std::lock_guard<std::mutex> lock(cache_mu);
-    std::vector<Eigen::MatrixXd> hit;
-    for (const auto& k : keys) {
+    // A cached matrix from memory or disk (the DC shifts under "dc-" + the atoms' key).
+    auto lookup = [&](const std::string& k, Eigen::Index rows) -> const Eigen::MatrixXd* {
       auto it = cache.find(k);
       if (it == cache.end()) {
-        auto disk = read_cached(given, k, sharp.atoms.rows(), sharp.atoms.cols());
-        if (!disk) break;
+        auto disk = read_cached(given, k, rows, sharp.atoms.cols());
+        if (!disk) return nullptr;
         it = cache.emplace(k, *disk).first;
       }
-      hit.push_back(it->second);
+      return &it->second;
+    };
+    std::vector<Eigen::MatrixXd> hit, hit_dc;
+    for (const auto& k : keys) {
+      const Eigen::MatrixXd* a = lookup(k, sharp.atoms.rows());
+      const Eigen::MatrixXd* s = dc_shift ? lookup("dc-" + k, 3) : nullptr;
+      if (!a || (dc_shift && !s)) break;
+      hit.push_back(*a);
+      if (s) hit_dc.push_back(*s);
     }
-    if (hit.size() == psis.size()) return hit;
+    if (hit.size() == psis.size()) {
+      if (dc_shift) *dc_shift = std::move(hit_dc);
+      return hit;
+    }
   }
   // One BLAS thread: the products' last bits would otherwise depend on the thread count (and on
   // whatever else in the process set it), and the greedy coding below amplifies them (omp.cpp).
@@ -213,7 +225,7 @@ std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const 
     x.middleCols(o, xi.cols()) = xi;
     o += xi.cols();
   }
-  remove_channel_dc(x, 3);
+  const Eigen::MatrixXd sharp_dc = remove_channel_dc(x, 3);  // 3 x N
   OmpOptions omp;
   omp.max_atoms = t.sparsity;
   const Eigen::MatrixXd z = BatchOmp(sharp.atoms).encode(x, omp).dense(sharp.size());  // K x N
@@ -224,7 +236,7 @@ std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const 
   simulate::PsfCache psfs(optics);
   simulate::ImagingOptions io;
   io.model = simulate::BlurModel::Linear;  // one depth per image: both models coincide
-  std::vector<Eigen::MatrixXd> out;
+  std::vector<Eigen::MatrixXd> out, shifts;
   for (double psi : psis) {
     Eigen::MatrixXd y(x.rows(), t.samples);
     o = 0;
@@ -237,15 +249,20 @@ std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const 
       y.middleCols(o, yi.cols()) = yi;
       o += yi.cols();
     }
-    remove_channel_dc(y, 3);
+    const Eigen::MatrixXd blurred_dc = remove_channel_dc(y, 3);
     // A = Y Z^T (Z Z^T + lambda I)^-1, i.e. A^T = solve(ZZ^T + lambda, Z Y^T)
     out.push_back(solver.solve(z * y.transpose()).transpose());
+    // The same regression for the light the blur moves across each patch's border.
+    shifts.push_back(solver.solve(z * (blurred_dc - sharp_dc).transpose()).transpose());  // 3 x K
   }
   std::lock_guard<std::mutex> lock(cache_mu);
   for (std::size_t j = 0; j < psis.size(); ++j) {
     cache[keys[j]] = out[j];
     write_cached(given, keys[j], out[j]);
+    cache["dc-" + keys[j]] = shifts[j];
+    write_cached(given, "dc-" + keys[j], shifts[j]);
   }
+  if (dc_shift) *dc_shift = std::move(shifts);
   return out;
 }
 
@@ -256,9 +273,9 @@ MultiFocusDictionary::MultiFocusDictionary(const Dictionary& sharp, const simula
   if (sharp.channels != 3 || optics.config().channels.size() != 3)
     throw UsageError("multi-focus dictionary: needs an RGB dictionary and a three-channel camera");
   const int p = sharp.patch;
-  std::vector<Eigen::MatrixXd> blurred;
+  std::vector<Eigen::MatrixXd> blurred, shifts;  // shifts: learned DC shift per Psi (3 x K), context blur only
   if (!opt_.context.images.empty() || !opt_.context.files.empty()) {
-    blurred = learn_blurred_atoms(sharp, optics, opt_.psis, opt_.context);
+    blurred = learn_blurred_atoms(sharp, optics, opt_.psis, opt_.context, opt_.predict_dc ? &shifts : nullptr);
   } else {
     for (double psi : opt_.psis) {
       std::vector<Kernel> k;
@@ -274,7 +291,7 @@ MultiFocusDictionary::MultiFocusDictionary(const Dictionary& sharp, const simula
     std::vector<std::vector<Column>> meta;
     for (std::size_t j = 0; j < opt_.psis.size(); ++j) {
       Eigen::MatrixXd m = b * blurred[j];  // B H_Psi D (Eq. 61)
-      remove_mosaic_dc(m, colours);
+      const Eigen::MatrixXd mosaic_dc = remove_mosaic_dc(m, colours);  // 3 x K
       std::vector<Column> cm;
       Eigen::MatrixXd kept(m.rows(), m.cols());
       int n = 0;
@@ -286,6 +303,8 @@ MultiFocusDictionary::MultiFocusDictionary(const Dictionary& sharp, const simula
         }
         kept.col(n++) = m.col(a) / s;
         cm.push_back({static_cast<int>(j), static_cast<int>(a), s});
+        if (opt_.predict_dc)  // the colour sites' mean of B H D, plus (learned) the shift of the channel's mean
+          for (int c = 0; c < 3; ++c) cm.back().dc_shift[std::size_t(c)] = mosaic_dc(c, a) + (shifts.empty() ? 0.0 : shifts[j](c, a));
       }
       if (n == 0)
         throw UsageError("multi-focus dictionary: every atom vanishes at Psi " + std::to_string(opt_.psis[j]) +

@@ -26,9 +26,21 @@ struct EdofStats {
 
 struct LearnedDecoder;  // decoder.h
 
+// What limits the pursuit (an oracle, never a method: it reads the truth). Each patch's sharp estimate
+// is DC + D (a / s); `dc` takes the DC from the true patch (its per-channel mean over the patch)
+// instead of the raw's per-colour mean, `codes` takes a from OMP on the true patch less its DC over
+// the sharp atoms D (the same sparsity limit, no error target) instead of from the raw over the
+// multi-focus dictionary. Both: the dictionary's own representation of the truth.
+struct EdofOracle {
+  const Image* truth = nullptr;  // the all-in-focus truth, the raw's size and space
+  bool dc = false;
+  bool codes = false;
+};
+
 // `raw`: one channel, the mosaic in linear units [0, 1] with the dictionary's CFA starting at (0, 0).
 // `decoder`: a learned decoder for blind coding with `dict` (decoder.h); null decodes with the sharp atoms.
+// `oracle`: see EdofOracle (the harness's oracles only).
 Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats = nullptr,
-                   const LearnedDecoder* decoder = nullptr);
+                   const LearnedDecoder* decoder = nullptr, const EdofOracle* oracle = nullptr);
 
 }  // namespace phasebench::sparse

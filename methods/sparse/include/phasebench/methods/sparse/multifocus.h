@@ -14,6 +14,7 @@
 // of the normalised atom means a / s of the sharp atom. Atoms whose norm falls below `min_norm`
 // (detail the blur erased) are dropped: their coefficients would only amplify noise.
 #include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -60,6 +61,13 @@ struct ContextTraining {
 struct MultiFocusOptions {
   std::vector<double> psis{0, 4, 8};
   double min_norm = 0.02;
+  // Predicted patch DC: restore_edof takes a patch's sharp per-colour DC as the raw's less the DC its
+  // blurred atoms bring (Column::dc_shift) instead of the raw's alone. The raw patch's DC is the sharp
+  // patch's plus the light the blur moves across the patch's border; with learned context blur that
+  // shift is learned with the atoms, the regression of (blurred mean - sharp mean) per channel on the
+  // sharp codes, so the coding atoms (DC removed) are the same either way; with zero-context blur it is
+  // the mean of the zero-surround blurred atom.
+  bool predict_dc = false;
   // With images or files: learned context blur (above); without: zero-context blur of each atom.
   ContextTraining context;
 };
@@ -70,8 +78,11 @@ ContextTraining context_from_dictionary(const Dictionary& sharp);
 
 // H_Psi D for every Psi, learned from the context training set (columns as in the dictionary).
 // Results are kept in memory for the process and on disk in t.cache_dir.
+// `dc_shift` (optional): per Psi, 3 x K, the regression of each blurred patch's per-channel mean less its
+// sharp patch's on the same codes (same ridge), cached beside the atoms.
 std::vector<Eigen::MatrixXd> learn_blurred_atoms(const Dictionary& sharp, const simulate::Optics& optics,
-                                                 const std::vector<double>& psis, const ContextTraining& t);
+                                                 const std::vector<double>& psis, const ContextTraining& t,
+                                                 std::vector<Eigen::MatrixXd>* dc_shift = nullptr);
 void clear_learned_atoms_memory_cache();  // tests: the next call reads the disk cache or learns
 
 class MultiFocusDictionary {
@@ -83,6 +94,9 @@ class MultiFocusDictionary {
     int sub;       // index into psis()
     int atom;      // sharp atom
     double norm;   // s: the sharp coefficient is a / s
+    // With predict_dc: per colour, the DC that one unit of the sharp atom adds to the raw patch's
+    // colour sites (so the sharp DC is the raw's less the sum of (a / s) dc_shift); else zero.
+    std::array<double, 3> dc_shift{0, 0, 0};
   };
   struct Coder {
     std::unique_ptr<BatchOmp> omp;
@@ -98,6 +112,7 @@ class MultiFocusDictionary {
   // One sub-dictionary alone (depth scoring, non-blind coding).
   const Coder& sub(int index, int phase) const { return subs_[std::size_t(index) * 4 + phase]; }
   int dropped_atoms() const { return dropped_; }
+  bool predicts_dc() const { return opt_.predict_dc; }
 
  private:
   Dictionary sharp_;
