@@ -20,8 +20,8 @@ using methods::Task;
 namespace {
 // The method options of the CLI, by their registry name; only those given reach the method.
 struct MethodOptions {
-  std::optional<std::string> model, dictionary, psis, atom_blur, descriptor, output, prior;
-  std::optional<int> stride, max_atoms;
+  std::optional<std::string> model, dictionary, psis, atom_blur, descriptor, output, prior, dc;
+  std::optional<int> stride, max_atoms, dc_iterations;
   std::optional<double> smooth_px, min_texture, psi;
   bool fixed_point = false;
   nlohmann::json spec(const std::string& method, bool psi_is_option) const {
@@ -31,7 +31,7 @@ struct MethodOptions {
     };
     put("model", model), put("dictionary", dictionary), put("psis", psis), put("atom_blur", atom_blur);
     put("descriptor", descriptor), put("output", output), put("prior", prior), put("stride", stride), put("max_atoms", max_atoms);
-    put("smooth_px", smooth_px), put("min_texture", min_texture);
+    put("smooth_px", smooth_px), put("min_texture", min_texture), put("dc", dc), put("dc_iterations", dc_iterations);
     if (psi_is_option) put("psi", psi);
     if (fixed_point) j["fixed_point"] = true;
     return j;
@@ -69,6 +69,8 @@ void add_method_options(CLI::App* c, MethodOptions& o, Task task) {
   c->add_option("--descriptor", o.descriptor, "External method descriptor (JSON)");
   if (task == Task::Restore) {
     c->add_flag("--fixed-point", o.fixed_point, "LISTA in the FPGA's 16-bit / 48-bit arithmetic (Sec. 4.5.2)");
+    c->add_option("--dc", o.dc, "OMP patch DC: raw (the raw patch's per-colour mean) or predicted (less the DC its atoms' blur brings)");
+    c->add_option("--dc-iterations", o.dc_iterations, "OMP: DC back-projection steps after the pursuit (0: none)");
   } else {
     c->add_option("--output", o.output, "FCN output: continuous (default model learned60-ft-180) or discrete (default model learned60-cls-180)");
     c->add_option("--prior", o.prior, "FCN Psi prior: training (learned from its training frames) or flat (divided out)");

@@ -321,6 +321,29 @@ def rep(report, dataset, method, metric="psnr_db"):
     return lambda: lb_entry(load(f"reports/{report}/leaderboard.json"), dataset, method)["metrics"][metric]["mean"]
 
 
+def board_ci(report, dataset, method, metric="psnr_db"):
+    """A leaderboard's mean and the two ends of its 95 % interval (three value functions)."""
+    e = lambda: lb_entry(load(f"reports/{report}/leaderboard.json"), dataset, method)["metrics"][metric]
+    return [lambda: e()["mean"], lambda: e()["ci95"][0], lambda: e()["ci95"][1]]
+
+
+def paired(report_file, pair, i=None):
+    """A paired difference of a paired-difference.py --json file: its mean (i None) or CI end i."""
+    def f():
+        d = load(report_file)["pairs"][pair]
+        return d["mean"] if i is None else d["ci95"][i]
+    return f
+
+
+def paired3(report_file, pair):
+    return [paired(report_file, pair), paired(report_file, pair, 0), paired(report_file, pair, 1)]
+
+
+def sparse_row(method, dataset=VALUES):
+    """reports/sparse's Table-2 row: PSNR and interval, three SSIMs, seconds per image."""
+    return t2_psnr_ci("sparse", method, dataset) + [t2("sparse", method, m, dataset=dataset) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")]
+
+
 def by_psi(report, dataset, method, psi, metric="psnr_db"):
     def f():
         for b in lb_entry(load(f"reports/{report}/leaderboard.json"), dataset, method)["by_psi"]:
@@ -836,6 +859,45 @@ CHECKS = [
       by_psi("dof/values", "kodak-dof-values", "lista-t8-values", 8), by_psi("dof/values", "kodak-dof-values", "lista-t8-blind-values", 8),
       by_psi("dof/values", "kodak-dof-values", "lista-t8-values", 0), by_psi("dof/values", "kodak-dof-values", "demosaic", 0)],
      [0.005] * 16),
+    # OMP's patch DC (2026-12-24): predicted DC, DC back-projection, the oracles.
+    (r"\| … with the predicted DC \(`\"dc\": \"predicted\"`\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     sparse_row("omp-blind-values-dc"), VTOL + [0.005]),
+    (r"\| … and two DC back-projection steps \(`\"dc_iterations\": 2`\) \| \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     sparse_row("omp-blind-values-dcbp"), VTOL + [0.005]),
+    (r"\| … with the predicted DC and two back-projection steps \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     sparse_row("omp-told-psi-values-dcbp"), VTOL + [0.005]),
+    (r"\| … with the predicted DC and two DC back-projection steps \(ours; `reproduce sparse`, row `omp-blind-values-dcbp`\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| \+([\d.]+) \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
+     sparse_row("omp-blind-values-dcbp")[:3] + [lambda: t2("sparse", "omp-blind-values-dcbp", "psnr_db", dataset=VALUES)() - t2("sparse", "raw-demosaiced", "psnr_db", dataset=VALUES)()]
+     + sparse_row("omp-blind-values-dcbp")[3:], GTOL + [0.005]),
+    (r"\| … the DC from the truth \(oracle\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], 16 of 16 \|",
+     board_ci("sparse-oracles", VALUES, "omp-oracle-dc") + [rep("sparse-oracles", VALUES, "omp-oracle-dc", "ssim")] +
+     paired3("reports/sparse-oracles/paired.json", "omp-oracle-dc:omp-blind-values"), [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005]),
+    (r"\| … the codes from the truth \(oracle\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
+     board_ci("sparse-oracles", VALUES, "omp-oracle-codes") + [rep("sparse-oracles", VALUES, "omp-oracle-codes", "ssim")], [0.005, 0.005, 0.005, 0.0005]),
+    (r"\| … both \(the dictionary's own representation of the truth\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \|",
+     board_ci("sparse-oracles", VALUES, "omp-oracle-dc-codes") + [rep("sparse-oracles", VALUES, "omp-oracle-dc-codes", "ssim")], [0.005, 0.005, 0.005, 0.0005]),
+    (r"\| … the predicted DC \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], 16 of 16 \|",
+     board_ci("sparse-oracles", VALUES, "omp-blind-values-dc") + [rep("sparse-oracles", VALUES, "omp-blind-values-dc", "ssim")] +
+     paired3("reports/sparse-oracles/paired.json", "omp-blind-values-dc:omp-blind-values"), [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005]),
+    (r"\| … the predicted DC and two back-projection steps \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], 16 of 16 \|",
+     board_ci("sparse-oracles", VALUES, "omp-blind-values-dcbp") + [rep("sparse-oracles", VALUES, "omp-blind-values-dcbp", "ssim")] +
+     paired3("reports/sparse-oracles/paired.json", "omp-blind-values-dcbp:omp-blind-values"), [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005]),
+    (r"blind, 32-px vote, 1 / 2 / 3 / 6 steps ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) dB, told ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+);",
+     [rep("sparse-dc-backprojection", VALUES, f"dcbp-n{n}-step1.0-vote32") for n in (1, 2, 3, 6)] +
+     [rep("sparse-dc-backprojection", VALUES, f"told-dcbp-n{n}") for n in (1, 2, 3, 6)], [0.005] * 8),
+    (r"with three steps a vote over 16 / 32 / 64 px ([\d.]+) / ([\d.]+) / ([\d.]+), each patch's own\ncode alone ([\d.]+); the back-projection on the raw's DC instead of the predicted one ([\d.]+)\)",
+     [rep("sparse-dc-backprojection", VALUES, f"dcbp-n3-step1.0-vote{v}") for v in (16, 32, 64, 0)] +
+     [rep("sparse-dc-backprojection", VALUES, "rawdc-bp-n2-step1.0-vote32")], [0.005] * 5),
+    (r"add \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB \(thesis-table2, blind OMP ([\d.]+) → ([\d.]+)\)\nand \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] \(thesis-kowa, ([\d.]+) → ([\d.]+)\)",
+     paired3("reports/sparse/paired-dc-linear.json", "omp-blind-dcbp:omp-blind") + [t2("sparse", "omp-blind", "psnr_db"), t2("sparse", "omp-blind-dcbp", "psnr_db")] +
+     paired3("reports/sparse/paired-dc-kowa.json", "omp-blind-dcbp:omp-blind") + [t2("sparse", "omp-blind", "psnr_db", dataset=KOWA), t2("sparse", "omp-blind-dcbp", "psnr_db", dataset=KOWA)],
+     [0.005] * 10),
+    (r"where depth varies [\s\S]*?\+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB \(([\d.]+) → ([\d.]+); with the planes' own Ψ set \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], ([\d.]+)\n→ ([\d.]+)\)",
+     paired3("reports/sparse-predicted-dc/paired.json", "omp-blind-dcbp:omp-blind") +
+     [rep("sparse-predicted-dc", "kodak-planes", "omp-blind"), rep("sparse-predicted-dc", "kodak-planes", "omp-blind-dcbp")] +
+     paired3("reports/sparse-predicted-dc/paired.json", "omp-blind-planes-psis-dcbp:omp-blind-planes-psis") +
+     [rep("sparse-predicted-dc", "kodak-planes", "omp-blind-planes-psis"), rep("sparse-predicted-dc", "kodak-planes", "omp-blind-planes-psis-dcbp")],
+     [0.005] * 10),
     # The Table-2 condition (thesis-kowa in value space, since 2026-12-24): sparse and LISTA tables.
     (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      t2_psnr_ci("sparse", "omp-blind-values", VALUES) + [t2("sparse", "omp-blind-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],

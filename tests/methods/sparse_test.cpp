@@ -764,6 +764,93 @@ TEST(Edof, OracleTakesTheTruthsDcAndCodesAsStated) {
   EXPECT_THROW(restore_edof(raw, dict, eo, nullptr, &dec, &dc_only), UsageError);
 }
 
+// One DC back-projection step is its definition: the restore without it, re-imaged through the told
+// Psi by the brute direct sum (not the FFT path the restore uses), mosaicked and subtracted from the
+// raw; per patch and colour the mean of that residual over the colour's sites, patches averaged as in
+// the restore and added with the step. Mid-range values, so no clipping intervenes.
+TEST(Edof, DcBackProjectionStepIsTheAveragedPatchMeanOfTheResidual) {
+  const simulate::Optics optics(kowa());
+  MultiFocusOptions mo;
+  mo.psis = {3};  // a small kernel keeps the brute sum quick
+  mo.predict_dc = true;
+  const MultiFocusDictionary dict(load_dictionary(kModel), optics, mo);
+  const int W = 36, H = 28, p = 8;
+  Image truth(W, H, 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c) truth.at(x, y, c) = 0.5f + 0.12f * std::sin(0.5f * x + c) * std::cos(0.3f * y + 0.5f * c);
+  simulate::PsfCache psfs(optics);
+  const auto map = simulate::constant_psi_map(optics.config(), W, H, 3);
+  const Image raw = simulate::mosaic(simulate::coded_image_brute_linear(truth, map, psfs), optics.config().sensor.cfa);
+  EdofOptions eo;
+  eo.sub = 0;
+  const Image x0 = restore_edof(raw, dict, eo);
+  for (float v : x0.data) ASSERT_TRUE(v > 0.01f && v < 0.99f);
+  eo.dc_iterations = 1;
+  eo.dc_step = 0.8;
+  const Image x1 = restore_edof(raw, dict, eo, nullptr, nullptr, nullptr, &psfs);
+  const Image again = simulate::mosaic(simulate::coded_image_brute_linear(x0, map, psfs), optics.config().sensor.cfa);
+  Image corr(W, H, 3), count(W, H, 1);
+  const auto colours = patch_cfa_colours(dict.cfa(), 0, 0, p);
+  for (const auto& [ox, oy] : patch_grid(W, H, p, eo.stride)) {
+    double m[3] = {0, 0, 0};
+    int n[3] = {0, 0, 0};
+    for (int y = 0; y < p; ++y)
+      for (int x = 0; x < p; ++x) {
+        const int c = colours[std::size_t(y * p + x)];
+        m[c] += raw.at(ox + x, oy + y, 0) - again.at(ox + x, oy + y, 0);
+        ++n[c];
+      }
+    for (int y = 0; y < p; ++y)
+      for (int x = 0; x < p; ++x) {
+        count.at(ox + x, oy + y, 0) += 1;
+        for (int c = 0; c < 3; ++c) corr.at(ox + x, oy + y, c) += float(eo.dc_step * m[c] / n[c]);
+      }
+  }
+  double moved = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double want = x0.at(x, y, c) + corr.at(x, y, c) / count.at(x, y, 0);
+        ASSERT_NEAR(x1.at(x, y, c), want, 2e-5) << x << "," << y << "," << c;
+        moved = std::max(moved, std::abs(double(x1.at(x, y, c) - x0.at(x, y, c))));
+      }
+  EXPECT_GT(moved, 1e-3);  // the step did something to check
+  // Without the PSFs the step cannot be taken.
+  EXPECT_THROW(restore_edof(raw, dict, eo), Error);
+}
+
+// Blind back-projection re-images each patch through the Psi its neighbourhood's codes favour: on a
+// uniform Psi = 8 capture of a held-out photograph nearly every patch goes through Psi = 8, more than
+// by each patch's own code alone, and the steps bring the estimate closer to the truth.
+TEST(Edof, BlindDcBackProjectionVotesForThePsiOfTheNeighbourhood) {
+  const simulate::Optics optics(kowa());
+  MultiFocusOptions mo;
+  mo.psis = {0, 4, 8};
+  mo.predict_dc = true;
+  const Dictionary d = load_dictionary(kModel);
+  mo.context = context_from_dictionary(d);
+  mo.context.samples = 8000;
+  const MultiFocusDictionary dict(d, optics, mo);
+  const Image aif = crop(read_linear_rgb(kShared / "kodak" / "kodim13.png"), 300, 100, 160, 128);
+  const Scene s = capture(aif, Image(aif.width, aif.height, {"Psi"}, 8.0f), 11);
+  simulate::PsfCache psfs(optics);
+  EdofOptions eo;
+  EdofStats plain_st, own, voted;
+  const Image plain = restore_edof(s.raw, dict, eo, &plain_st);
+  eo.dc_iterations = 2;
+  eo.dc_vote_px = 0;
+  restore_edof(s.raw, dict, eo, &own, nullptr, nullptr, &psfs);
+  eo.dc_vote_px = 32;
+  const Image r = restore_edof(s.raw, dict, eo, &voted, nullptr, nullptr, &psfs);
+  ASSERT_EQ(voted.dc_psi_share.size(), 3u);
+  EXPECT_TRUE(plain_st.dc_psi_share.empty());
+  std::printf("share through Psi = 8: own code %.3f, voted %.3f\n", own.dc_psi_share[2], voted.dc_psi_share[2]);
+  EXPECT_GT(voted.dc_psi_share[2], 0.95);
+  EXPECT_GT(voted.dc_psi_share[2], own.dc_psi_share[2]);
+  EXPECT_GT(srgb_psnr(s.aif, r), srgb_psnr(s.aif, plain));
+}
+
 TEST(Decoder, ThePhysicalDecoderRestoresWhatTheSharpAtomsRestore) {
   const simulate::Optics optics(kowa());
   const MultiFocusDictionary dict(load_dictionary(kModel), optics, {});  // zero-context: no training images needed

@@ -1,6 +1,7 @@
 #include "phasebench/methods/sparse/edof.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -9,11 +10,13 @@
 #include "phasebench/core/error.h"
 #include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/patches.h"
+#include "phasebench/simulate/psi_map.h"
+#include "phasebench/simulate/sensor.h"
 
 namespace phasebench::sparse {
 
 Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats,
-                   const LearnedDecoder* decoder, const EdofOracle* oracle) {
+                   const LearnedDecoder* decoder, const EdofOracle* oracle, simulate::PsfCache* psfs) {
   const auto t0 = std::chrono::steady_clock::now();
   if (raw.channels != 1) throw UsageError("restore: the raw image must have one channel (a Bayer mosaic)");
   if (opt.stride < 1) throw UsageError("restore: stride must be >= 1");
@@ -28,8 +31,14 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
       throw Error("restore: the EDOF oracle needs the RGB truth of the raw's size");
     if (decoder) throw UsageError("restore: the EDOF oracle decodes with the sharp atoms, not a learned decoder");
   }
+  if (opt.dc_iterations < 0) throw UsageError("restore: dc_iterations must be >= 0");
+  if (opt.dc_iterations > 0 && !psfs) throw Error("restore: DC back-projection needs the camera's PSFs");
   const int p = dict.patch();
   const Origins all = patch_grid(raw.width, raw.height, p, opt.stride);
+  // Per phase: the patches' origins and each patch's Psi (sub-dictionary index), for the back-projection.
+  std::array<Origins, 4> phase_origins;
+  std::array<std::vector<int>, 4> phase_sub;
+  std::array<std::vector<double>, 4> phase_energy;  // per patch and sub-dictionary: its code's energy
   const double sigma = opt.noise_sigma_dn / 255.0;
   OmpOptions omp;
   omp.max_atoms = opt.max_atoms;
@@ -85,18 +94,108 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
           for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).array() -= (z.coef[k] / m.norm) * m.dc_shift[std::size_t(c)];
       }
     }
+    phase_origins[std::size_t(phase)] = o;
+    auto& subs = phase_sub[std::size_t(phase)];
+    subs.assign(o.size(), opt.sub);  // told: its sub-dictionary; blind: filled below, -1 for an empty code
+    std::vector<double> energy(dict.psis().size());
+    auto& pe = phase_energy[std::size_t(phase)];
+    pe.assign(o.size() * dict.psis().size(), 0.0);
     for (int i = 0; i < z.signals; ++i) {
       atoms_used += z.count[i];
       if (oracle_codes) continue;  // codes over D: no sub-dictionary
+      std::fill(energy.begin(), energy.end(), 0.0);
       for (int j = 0; j < z.count[i]; ++j) {
         const std::size_t k = std::size_t(i) * z.stride + j;
         st.sub_usage[coder.columns[z.atom[k]].sub] += z.coef[k] * z.coef[k];
+        energy[std::size_t(coder.columns[z.atom[k]].sub)] += z.coef[k] * z.coef[k];
       }
+      if (opt.sub < 0 && z.count[i] > 0) subs[std::size_t(i)] = int(std::max_element(energy.begin(), energy.end()) - energy.begin());
+      std::copy(energy.begin(), energy.end(), pe.begin() + std::ptrdiff_t(std::size_t(i) * energy.size()));
     }
     accumulate_patches(sum, weight, x, o, p, window);
     st.patches += o.size();
   }
   Image out = average_patches(sum, weight);
+  if (opt.dc_iterations > 0 && !oracle_dc) {
+    // Patches with an empty code (flat) take the image's most used Psi.
+    const int fallback = opt.sub >= 0 ? opt.sub
+                                      : int(std::max_element(st.sub_usage.begin(), st.sub_usage.end()) - st.sub_usage.begin());
+    const simulate::CameraConfig& cam = psfs->optics().config();
+    simulate::ImagingOptions io;
+    io.model = simulate::BlurModel::Linear;  // one Psi per re-imaged frame
+    // Blind: each patch's Psi by the code energy of every patch within dc_vote_px (a box), so that
+    // one patch's stray choice of sub-dictionary does not re-image it through the wrong PSF.
+    const std::size_t ns = dict.psis().size();
+    if (opt.sub < 0 && opt.dc_vote_px > 0) {
+      const int W = raw.width, H = raw.height, R = opt.dc_vote_px;
+      std::vector<double> integral(std::size_t(W + 1) * (H + 1) * ns, 0.0);  // summed-area table per sub
+      auto I = [&](int x, int y, std::size_t j) -> double& { return integral[(std::size_t(y) * (W + 1) + x) * ns + j]; };
+      for (int phase = 0; phase < 4; ++phase)
+        for (std::size_t i = 0; i < phase_origins[std::size_t(phase)].size(); ++i) {
+          const auto [ox, oy] = phase_origins[std::size_t(phase)][i];
+          for (std::size_t j = 0; j < ns; ++j) I(ox + 1, oy + 1, j) += phase_energy[std::size_t(phase)][i * ns + j];
+        }
+      for (int y = 1; y <= H; ++y)
+        for (int x = 1; x <= W; ++x)
+          for (std::size_t j = 0; j < ns; ++j) I(x, y, j) += I(x - 1, y, j) + I(x, y - 1, j) - I(x - 1, y - 1, j);
+      for (int phase = 0; phase < 4; ++phase)
+        for (std::size_t i = 0; i < phase_origins[std::size_t(phase)].size(); ++i) {
+          const auto [ox, oy] = phase_origins[std::size_t(phase)][i];
+          const int x0 = std::max(0, ox - R), y0 = std::max(0, oy - R), x1 = std::min(W, ox + R + 1), y1 = std::min(H, oy + R + 1);
+          double best = 0;
+          for (std::size_t j = 0; j < ns; ++j) {
+            const double v = I(x1, y1, j) - I(x0, y1, j) - I(x1, y0, j) + I(x0, y0, j);
+            if (v > best) best = v, phase_sub[std::size_t(phase)][i] = int(j);
+          }
+        }
+    }
+    std::vector<char> used(dict.psis().size(), 0);
+    st.dc_psi_share.assign(ns, 0.0);
+    for (auto& subs : phase_sub)
+      for (int& j : subs) {
+        used[std::size_t(j = j < 0 ? fallback : j)] = 1;
+        st.dc_psi_share[std::size_t(j)] += 1.0 / double(st.patches);
+      }
+    for (int it = 0; it < opt.dc_iterations; ++it) {
+      std::vector<Image> residual(dict.psis().size());  // raw - mosaic(h_Psi * estimate), per used Psi
+      for (std::size_t j = 0; j < used.size(); ++j) {
+        if (!used[j]) continue;
+        const Image again = simulate::mosaic(
+            simulate::form_coded_image(out, simulate::constant_psi_map(cam, raw.width, raw.height, dict.psis()[j]), *psfs, io),
+            dict.cfa());
+        residual[j] = raw;
+        for (std::size_t q = 0; q < raw.data.size(); ++q) residual[j].data[q] -= again.data[q];
+      }
+      Image corr(raw.width, raw.height, 3);
+      for (int phase = 0; phase < 4; ++phase) {
+        const Origins& o = phase_origins[std::size_t(phase)];
+        const auto colours = patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p);
+        for (std::size_t i = 0; i < o.size(); ++i) {
+          const Image& r = residual[std::size_t(phase_sub[std::size_t(phase)][i])];
+          double m[3] = {0, 0, 0};
+          int n[3] = {0, 0, 0};
+          for (int y = 0; y < p; ++y)
+            for (int x = 0; x < p; ++x) {
+              const int c = colours[std::size_t(y * p + x)];
+              m[c] += r.at(o[i].first + x, o[i].second + y, 0);
+              ++n[c];
+            }
+          for (int c = 0; c < 3; ++c) m[c] = n[c] ? opt.dc_step * m[c] / n[c] : 0.0;
+          for (int y = 0; y < p; ++y)
+            for (int x = 0; x < p; ++x) {
+              const float w = window.empty() ? 1.0f : window[std::size_t(y * p + x)];
+              for (int c = 0; c < 3; ++c) corr.at(o[i].first + x, o[i].second + y, c) += float(w * m[c]);
+            }
+        }
+      }
+      for (int y = 0; y < raw.height; ++y)
+        for (int x = 0; x < raw.width; ++x) {
+          const float w = weight.at(x, y, 0);
+          if (w > 0)
+            for (int c = 0; c < 3; ++c) out.at(x, y, c) += corr.at(x, y, c) / w;
+        }
+    }
+  }
   for (float& v : out.data) v = std::clamp(v, 0.0f, 1.0f);  // the sensor's range
   double tot = 0;
   for (double u : st.sub_usage) tot += u;

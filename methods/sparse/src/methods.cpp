@@ -63,8 +63,10 @@ class Omp : public MethodBase {
                                       : json{{"psis", psis}, {"stride", eo.stride}, {"max_atoms", eo.max_atoms}},
                                  // listed only when set, so the default's record (and the leaderboards') stays as it was
                                  merged(merged(eo.error_gain != EdofOptions{}.error_gain ? json{{"error_gain", eo.error_gain}} : json::object(),
-                                               eo.window_sigma_px != EdofOptions{}.window_sigma_px ? json{{"window_px", eo.window_sigma_px}}
-                                                                                                   : json::object()),
+                                               merged(eo.window_sigma_px != EdofOptions{}.window_sigma_px ? json{{"window_px", eo.window_sigma_px}}
+                                                                                                          : json::object(),
+                                                      eo.dc_iterations != 0 ? json{{"dc_iterations", eo.dc_iterations}, {"dc_step", eo.dc_step}, {"dc_vote_px", eo.dc_vote_px}}
+                                                                            : json::object())),
                                         learned_decoder ? json{{"decoder", "learned"}, {"decoder_psis", decoder_training.psis},
                                                                {"decoder_ridge", decoder_training.ridge},
                                                                {"decoder_holdout", decoder_training.holdout}}
@@ -75,6 +77,7 @@ class Omp : public MethodBase {
   void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
     sharp_ = dict_.load(&context_);
     optics_ = &o;
+    if (eo_.dc_iterations > 0) psfs_ = std::make_unique<simulate::PsfCache>(o);
     eo_.noise_sigma_dn = c.sensor.noise.awgn_sigma_dn;
     if (!told_) {
       blind_ = std::make_unique<MultiFocusDictionary>(sharp_, o, dict_.options(psis_, context_));
@@ -109,9 +112,10 @@ class Omp : public MethodBase {
       if (!in.aif_truth) throw Error(id_ + ": an oracle needs the all-in-focus truth (run it in the harness)");
       from_truth.truth = in.aif_truth;
     }
-    o.rgb = restore_edof(in.raw, d, eo_, &st, told_ ? nullptr : decoder_.get(), oracle() ? &from_truth : nullptr);
+    o.rgb = restore_edof(in.raw, d, eo_, &st, told_ ? nullptr : decoder_.get(), oracle() ? &from_truth : nullptr, psfs_.get());
     o.stats = {{"psis", d.psis()}, {"patches", st.patches}, {"mean_atoms", st.mean_atoms}, {"sub_usage", st.sub_usage},
                {"dropped_atoms", d.dropped_atoms()}, {"seconds", st.seconds}};
+    if (!st.dc_psi_share.empty()) o.stats["dc_psi_share"] = st.dc_psi_share;
     return o;
   }
 
@@ -136,6 +140,7 @@ class Omp : public MethodBase {
   Dictionary sharp_;
   ContextTraining context_;
   const simulate::Optics* optics_ = nullptr;
+  std::unique_ptr<simulate::PsfCache> psfs_;  // DC back-projection only
   std::unique_ptr<MultiFocusDictionary> blind_;
   std::map<double, std::unique_ptr<MultiFocusDictionary>> told_dicts_;
 };
@@ -179,6 +184,11 @@ EdofOptions edof_options(JsonFields& o) {
   eo.max_atoms = o.integer("max_atoms", 1, 64, eo.max_atoms);
   eo.error_gain = o.number("error_gain", 0.01, 100, eo.error_gain);
   eo.window_sigma_px = o.number("window_px", 0, 64, eo.window_sigma_px);
+  eo.dc_iterations = o.integer("dc_iterations", 0, 50, eo.dc_iterations);
+  if (eo.dc_iterations > 0) {
+    eo.dc_step = o.number("dc_step", 0.01, 2, eo.dc_step);
+    eo.dc_vote_px = o.integer("dc_vote_px", 0, 4096, eo.dc_vote_px);
+  }
   return eo;
 }
 }  // namespace

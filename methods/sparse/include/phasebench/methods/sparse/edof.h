@@ -5,6 +5,7 @@
 // overlapping patches are averaged.
 #include "phasebench/core/image.h"
 #include "phasebench/methods/sparse/multifocus.h"
+#include "phasebench/simulate/imaging.h"
 
 namespace phasebench::sparse {
 
@@ -15,6 +16,13 @@ struct EdofOptions {
   double error_gain = 1.15;      // target ||r||^2 = gain * (sites - 3) * sigma^2
   int sub = -1;                  // -1: blind over all sub-dictionaries; k: only sub-dictionary k (told Psi)
   double window_sigma_px = 0;    // overlap averaging: 0 uniform, > 0 a Gaussian window on each patch (patch_window)
+  // DC back-projection (our addition): after the pursuit, this many times re-image the estimate through
+  // each patch's Psi (the sub-dictionary holding most of its code's energy; told: the told one),
+  // mosaic it, and add to every patch, per colour, the mean over its sites of raw - re-imaged, times
+  // dc_step: a Landweber iteration on the patch DCs, which the pursuit's DC-free atoms cannot move.
+  int dc_iterations = 0;
+  double dc_step = 1.0;
+  int dc_vote_px = 16;  // blind: a patch's Psi by the code energies of the patches within this box radius
 };
 
 struct EdofStats {
@@ -22,6 +30,7 @@ struct EdofStats {
   double mean_atoms = 0;
   double seconds = 0;
   std::vector<double> sub_usage;  // share of coefficients' energy per sub-dictionary (blind)
+  std::vector<double> dc_psi_share;  // DC back-projection: share of patches re-imaged through each sub-dictionary's Psi
 };
 
 struct LearnedDecoder;  // decoder.h
@@ -39,8 +48,10 @@ struct EdofOracle {
 
 // `raw`: one channel, the mosaic in linear units [0, 1] with the dictionary's CFA starting at (0, 0).
 // `decoder`: a learned decoder for blind coding with `dict` (decoder.h); null decodes with the sharp atoms.
-// `oracle`: see EdofOracle (the harness's oracles only).
+// `oracle`: see EdofOracle (the harness's oracles only). `psfs`: the camera's PSFs, needed (and
+// only read) when opt.dc_iterations > 0.
 Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats = nullptr,
-                   const LearnedDecoder* decoder = nullptr, const EdofOracle* oracle = nullptr);
+                   const LearnedDecoder* decoder = nullptr, const EdofOracle* oracle = nullptr,
+                   simulate::PsfCache* psfs = nullptr);
 
 }  // namespace phasebench::sparse
