@@ -77,4 +77,33 @@ void BM_RestoreKodak(benchmark::State& state) {
   set_thread_count(0);
 }
 BENCHMARK(BM_RestoreKodak)->ArgsProduct({{2, 1}, {1, 2}})->ArgNames({"stride", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The same restore with the predicted patch DC and N DC back-projection steps (re-imaging the
+// estimate through each used Psi per step), stride 2: what the two options cost beside the pursuit.
+void BM_RestoreKodakDc(benchmark::State& state) {
+  set_thread_count(static_cast<int>(state.range(1)));
+  static const simulate::Optics optics(simulate::load_camera("thesis-kowa"));
+  static const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-192");
+  static const MultiFocusDictionary dict = [] {
+    MultiFocusOptions mo;
+    mo.context = context_from_dictionary(sharp);
+    mo.predict_dc = true;
+    return MultiFocusDictionary(sharp, optics, mo);
+  }();
+  static const Image raw = [] {
+    const Image aif = read_linear_rgb(std::filesystem::path(PHASEBENCH_SHARED_DATA) / "kodak" / "kodim05.png");
+    simulate::PsfCache psfs(optics);
+    return simulate::simulate_capture(aif, simulate::constant_psi_map(optics.config(), aif.width, aif.height, 8), psfs, optics.config().sensor, {}, 1)
+        .raw;
+  }();
+  static simulate::PsfCache psfs(optics);
+  EdofOptions eo;
+  eo.dc_iterations = static_cast<int>(state.range(0));
+  eo.dc_vote_px = 32;
+  EdofStats st;
+  for (auto _ : state) benchmark::DoNotOptimize(restore_edof(raw, dict, eo, &st, nullptr, nullptr, &psfs));
+  state.counters["patches"] = double(st.patches);
+  set_thread_count(0);
+}
+BENCHMARK(BM_RestoreKodakDc)->ArgsProduct({{0, 2}, {1, 2}})->ArgNames({"dc_iterations", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
 }  // namespace

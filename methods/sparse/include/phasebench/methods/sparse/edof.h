@@ -22,7 +22,7 @@ struct EdofOptions {
   // dc_step: a Landweber iteration on the patch DCs, which the pursuit's DC-free atoms cannot move.
   int dc_iterations = 0;
   double dc_step = 1.0;
-  int dc_vote_px = 16;  // blind: a patch's Psi by the code energies of the patches within this box radius
+  int dc_vote_px = 32;  // blind: a patch's Psi by the code energies of the patches within this box radius
 };
 
 struct EdofStats {
