@@ -888,9 +888,13 @@ CHECKS = [
     (r"blind, 32-px vote, 1 / 2 / 3 / 6 steps ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) dB, told ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+);",
      [rep("sparse-dc-backprojection", VALUES, f"dcbp-n{n}-step1.0-vote32") for n in (1, 2, 3, 6)] +
      [rep("sparse-dc-backprojection", VALUES, f"told-dcbp-n{n}") for n in (1, 2, 3, 6)], [0.005] * 8),
-    (r"with three steps a vote over 16 / 32 / 64 px ([\d.]+) / ([\d.]+) / ([\d.]+), each patch's own\ncode alone ([\d.]+); the back-projection on the raw's DC instead of the predicted one ([\d.]+)\)",
+    (r"with three steps a vote over 16 / 32 / 64 px ([\d.]+) / ([\d.]+) / ([\d.]+), each patch's own\ncode alone ([\d.]+); the back-projection on the raw's DC instead of the predicted one ([\d.]+); with two steps",
      [rep("sparse-dc-backprojection", VALUES, f"dcbp-n3-step1.0-vote{v}") for v in (16, 32, 64, 0)] +
      [rep("sparse-dc-backprojection", VALUES, "rawdc-bp-n2-step1.0-vote32")], [0.005] * 5),
+    (r"error target's gain 0\.8 / 1\.0 / 1\.4 / 1\.8 scores ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) against ([\d.]+) at the default 1\.15,\nand 12 atoms a patch ([\d.]+)\)",
+     [rep("sparse-dc-backprojection", VALUES, f"dcbp-n2-gain{g}") for g in (0.8, 1.0, 1.4, 1.8)] +
+     [rep("sparse-dc-backprojection", VALUES, "dcbp-n2-step1.0-vote32"), rep("sparse-dc-backprojection", VALUES, "dcbp-n2-atoms12")],
+     [0.005] * 6),
     (r"add \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB \(thesis-table2, blind OMP ([\d.]+) → ([\d.]+)\)\nand \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] \(thesis-kowa, ([\d.]+) → ([\d.]+)\)",
      paired3("reports/sparse/paired-dc-linear.json", "omp-blind-dcbp:omp-blind") + [t2("sparse", "omp-blind", "psnr_db"), t2("sparse", "omp-blind-dcbp", "psnr_db")] +
      paired3("reports/sparse/paired-dc-kowa.json", "omp-blind-dcbp:omp-blind") + [t2("sparse", "omp-blind", "psnr_db", dataset=KOWA), t2("sparse", "omp-blind-dcbp", "psnr_db", dataset=KOWA)],

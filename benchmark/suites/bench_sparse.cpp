@@ -53,21 +53,36 @@ BENCHMARK(BM_PlainOmp)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 // Whole-image restore: kodim05 at Psi = 8 through thesis-kowa, blind over Psi {0, 4, 8}. The
 // multi-focus dictionary is built once outside the loop, as a server restoring many frames would.
-void BM_RestoreKodak(benchmark::State& state) {
-  set_thread_count(static_cast<int>(state.range(1)));
+const simulate::Optics& kowa_optics() {
   static const simulate::Optics optics(simulate::load_camera("thesis-kowa"));
+  return optics;
+}
+const MultiFocusDictionary& kodak_dictionary(bool predict_dc) {
   static const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-192");
-  static const MultiFocusDictionary dict = [] {
+  auto make = [](bool predict) {
     MultiFocusOptions mo;
     mo.context = context_from_dictionary(sharp);
-    return MultiFocusDictionary(sharp, optics, mo);
-  }();
+    mo.predict_dc = predict;
+    return MultiFocusDictionary(sharp, kowa_optics(), mo);
+  };
+  static const MultiFocusDictionary plain = make(false), predicted = make(true);
+  return predict_dc ? predicted : plain;
+}
+const Image& kodak_raw() {
   static const Image raw = [] {
     const Image aif = read_linear_rgb(std::filesystem::path(PHASEBENCH_SHARED_DATA) / "kodak" / "kodim05.png");
-    simulate::PsfCache psfs(optics);
-    return simulate::simulate_capture(aif, simulate::constant_psi_map(optics.config(), aif.width, aif.height, 8), psfs, optics.config().sensor, {}, 1)
+    simulate::PsfCache psfs(kowa_optics());
+    return simulate::simulate_capture(aif, simulate::constant_psi_map(kowa_optics().config(), aif.width, aif.height, 8), psfs,
+                                      kowa_optics().config().sensor, {}, 1)
         .raw;
   }();
+  return raw;
+}
+
+void BM_RestoreKodak(benchmark::State& state) {
+  set_thread_count(static_cast<int>(state.range(1)));
+  const MultiFocusDictionary& dict = kodak_dictionary(false);
+  const Image& raw = kodak_raw();
   EdofOptions eo;
   eo.stride = static_cast<int>(state.range(0));
   EdofStats st;
@@ -82,24 +97,11 @@ BENCHMARK(BM_RestoreKodak)->ArgsProduct({{2, 1}, {1, 2}})->ArgNames({"stride", "
 // estimate through each used Psi per step), stride 2: what the two options cost beside the pursuit.
 void BM_RestoreKodakDc(benchmark::State& state) {
   set_thread_count(static_cast<int>(state.range(1)));
-  static const simulate::Optics optics(simulate::load_camera("thesis-kowa"));
-  static const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-192");
-  static const MultiFocusDictionary dict = [] {
-    MultiFocusOptions mo;
-    mo.context = context_from_dictionary(sharp);
-    mo.predict_dc = true;
-    return MultiFocusDictionary(sharp, optics, mo);
-  }();
-  static const Image raw = [] {
-    const Image aif = read_linear_rgb(std::filesystem::path(PHASEBENCH_SHARED_DATA) / "kodak" / "kodim05.png");
-    simulate::PsfCache psfs(optics);
-    return simulate::simulate_capture(aif, simulate::constant_psi_map(optics.config(), aif.width, aif.height, 8), psfs, optics.config().sensor, {}, 1)
-        .raw;
-  }();
-  static simulate::PsfCache psfs(optics);
+  const MultiFocusDictionary& dict = kodak_dictionary(true);
+  const Image& raw = kodak_raw();
+  static simulate::PsfCache psfs(kowa_optics());
   EdofOptions eo;
   eo.dc_iterations = static_cast<int>(state.range(0));
-  eo.dc_vote_px = 32;
   EdofStats st;
   for (auto _ : state) benchmark::DoNotOptimize(restore_edof(raw, dict, eo, &st, nullptr, nullptr, &psfs));
   state.counters["patches"] = double(st.patches);

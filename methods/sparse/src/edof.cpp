@@ -33,6 +33,7 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
   }
   if (opt.dc_iterations < 0) throw UsageError("restore: dc_iterations must be >= 0");
   if (opt.dc_iterations > 0 && !psfs) throw Error("restore: DC back-projection needs the camera's PSFs");
+  const bool back_project = opt.dc_iterations > 0 && !oracle_dc;  // the truth's DC needs no correction
   const int p = dict.patch();
   const Origins all = patch_grid(raw.width, raw.height, p, opt.stride);
   // Per phase: the patches' origins and each patch's Psi (sub-dictionary index), for the back-projection.
@@ -94,29 +95,35 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
           for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).array() -= (z.coef[k] / m.norm) * m.dc_shift[std::size_t(c)];
       }
     }
-    phase_origins[std::size_t(phase)] = o;
+    // For the back-projection only: each patch's origin, its code's energy per sub-dictionary and the
+    // sub-dictionary holding most of it (told: the told one; -1 for an empty code).
+    const std::size_t ns = dict.psis().size();
     auto& subs = phase_sub[std::size_t(phase)];
-    subs.assign(o.size(), opt.sub);  // told: its sub-dictionary; blind: filled below, -1 for an empty code
-    std::vector<double> energy(dict.psis().size());
     auto& pe = phase_energy[std::size_t(phase)];
-    pe.assign(o.size() * dict.psis().size(), 0.0);
+    if (back_project) {
+      phase_origins[std::size_t(phase)] = o;
+      subs.assign(o.size(), opt.sub);
+      pe.assign(o.size() * ns, 0.0);
+    }
     for (int i = 0; i < z.signals; ++i) {
       atoms_used += z.count[i];
       if (oracle_codes) continue;  // codes over D: no sub-dictionary
-      std::fill(energy.begin(), energy.end(), 0.0);
       for (int j = 0; j < z.count[i]; ++j) {
         const std::size_t k = std::size_t(i) * z.stride + j;
-        st.sub_usage[coder.columns[z.atom[k]].sub] += z.coef[k] * z.coef[k];
-        energy[std::size_t(coder.columns[z.atom[k]].sub)] += z.coef[k] * z.coef[k];
+        const int sub = coder.columns[z.atom[k]].sub;
+        st.sub_usage[std::size_t(sub)] += z.coef[k] * z.coef[k];
+        if (back_project) pe[std::size_t(i) * ns + std::size_t(sub)] += z.coef[k] * z.coef[k];
       }
-      if (opt.sub < 0 && z.count[i] > 0) subs[std::size_t(i)] = int(std::max_element(energy.begin(), energy.end()) - energy.begin());
-      std::copy(energy.begin(), energy.end(), pe.begin() + std::ptrdiff_t(std::size_t(i) * energy.size()));
+      if (back_project && opt.sub < 0 && z.count[i] > 0) {
+        const auto e = pe.begin() + std::ptrdiff_t(std::size_t(i) * ns);
+        subs[std::size_t(i)] = int(std::max_element(e, e + std::ptrdiff_t(ns)) - e);
+      }
     }
     accumulate_patches(sum, weight, x, o, p, window);
     st.patches += o.size();
   }
   Image out = average_patches(sum, weight);
-  if (opt.dc_iterations > 0 && !oracle_dc) {
+  if (back_project) {
     // Patches with an empty code (flat) take the image's most used Psi.
     const int fallback = opt.sub >= 0 ? opt.sub
                                       : int(std::max_element(st.sub_usage.begin(), st.sub_usage.end()) - st.sub_usage.begin());
