@@ -6,7 +6,10 @@ function(phasebench_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main phasebench_warnings)
   target_compile_definitions(${name} PRIVATE PHASEBENCH_SHARED_DATA="${PHASEBENCH_SHARED_DATA_DIR}"
-    PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}" PHASEBENCH_BINARY="$<TARGET_FILE:phasebench>")
+    PHASEBENCH_SOURCE_DIR="${PHASEBENCH_SOURCE_DIR}" PHASEBENCH_BINARY="$<TARGET_FILE:phasebench>"
+    # Bounds-checked operator[] in the tests' own code: an index past a vector's end fails loudly
+    # instead of reading whatever lies beyond (a CI failure once came from exactly that).
+    _GLIBCXX_ASSERTIONS)
   if(T_SLOW)
     gtest_discover_tests(${name} PROPERTIES LABELS "slow" TIMEOUT 1800 DISCOVERY_TIMEOUT 60)
   else()

@@ -437,11 +437,32 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
   EXPECT_LT(r.train_loss.back(), 0.8 * r.train_loss.front());
   const double fit = fit_regression_head(net, train, 4);
   EXPECT_TRUE(std::isfinite(fit));
+  // The per-epoch loss is the mean over that epoch's random crops, so it moves with the crops as much
+  // as with the training: compare against the same crops seen by a copy of the net that does not learn.
+  DepthNet frozen(three_classes());
+  {
+    torch::NoGradGuard no_grad;
+    const auto params = net->named_parameters();
+    for (auto& q : frozen->named_parameters()) q.value().copy_(params[q.key()]);
+    const auto buffers = net->named_buffers();
+    for (auto& q : frozen->named_buffers()) q.value().copy_(buffers[q.key()]);
+  }
   ContinuousOptions co;
-  co.epochs = 4;
+  co.epochs = 10;
+  co.learning_rate = 0;
+  const FcnReport still = train_fcn_continuous(frozen, train, co, fo, 5, {}, false);
   co.learning_rate = 1e-2;
   const FcnReport rc = train_fcn_continuous(net, train, co, fo, 5, {}, false);
-  EXPECT_LT(0.5 * (rc.train_loss[4] + rc.train_loss[5]), rc.train_loss.front());
+  ASSERT_EQ(rc.train_loss.size(), std::size_t(co.epochs));
+  ASSERT_EQ(still.train_loss.size(), std::size_t(co.epochs));
+  EXPECT_NEAR(rc.train_loss.front(), still.train_loss.front(), 0.1 * still.train_loss.front());  // the same crops
+  double learned = 0, not_learned = 0;
+  for (int i = co.epochs - 3; i < co.epochs; ++i) {
+    EXPECT_LT(rc.train_loss[std::size_t(i)], still.train_loss[std::size_t(i)]) << "epoch " << i + 1;
+    learned += rc.train_loss[std::size_t(i)];
+    not_learned += still.train_loss[std::size_t(i)];
+  }
+  EXPECT_LT(learned, 0.95 * not_learned);  // measured 0.93 (3.62 against 3.89 over the last three epochs)
   EXPECT_LT(rc.train_loss.front(), fit * 1.5);  // the L1 fine-tuning starts near the least-squares fit
   // The evaluation's numbers against the same quantities computed here from the model's outputs on
   // the test frame (classes by the nearest class Psi, depth by Eq. 68 written out).

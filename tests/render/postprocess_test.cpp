@@ -20,7 +20,7 @@ struct Synthetic {
 Synthetic synthetic(int w, int h, int cell, float sigma, unsigned seed) {
   Synthetic s{Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 3), Image(w, h, 1)};
   std::mt19937 rng(seed);
-  std::normal_distribution<float> n(0.0f, sigma);
+  std::normal_distribution<float> n(0.0f, sigma > 0 ? sigma : 1.0f);  // a zero stddev breaks its precondition
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const bool right = x >= w / 2;
@@ -31,7 +31,7 @@ Synthetic synthetic(int w, int h, int cell, float sigma, unsigned seed) {
         const float a = ((x / cell + y / cell) % 2) ? 0.6f : 0.3f;
         s.albedo.at(x, y, c) = a;
         s.clean.at(x, y, c) = a * illum;
-        s.noisy.at(x, y, c) = a * illum + n(rng);
+        s.noisy.at(x, y, c) = a * illum + (sigma > 0 ? n(rng) : 0.0f);
       }
     }
   return s;
