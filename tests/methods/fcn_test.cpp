@@ -462,7 +462,9 @@ TEST(FcnTrain, FcnDiscreteAndContinuousLossesFall) {
     learned += rc.train_loss[std::size_t(i)];
     not_learned += still.train_loss[std::size_t(i)];
   }
-  EXPECT_LT(learned, 0.95 * not_learned);  // measured 0.93 (3.62 against 3.89 over the last three epochs)
+  // Measured 0.93 (3.62 against 3.89). What learns is the pre-trained layers at lr x pretrained_factor:
+  // with them frozen the ratio is 0.998, with the least-squares head frozen still 0.93.
+  EXPECT_LT(learned, 0.95 * not_learned);
   EXPECT_LT(rc.train_loss.front(), fit * 1.5);  // the L1 fine-tuning starts near the least-squares fit
   // The evaluation's numbers against the same quantities computed here from the model's outputs on
   // the test frame (classes by the nearest class Psi, depth by Eq. 68 written out).
