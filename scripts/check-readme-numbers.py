@@ -908,6 +908,9 @@ CHECKS = [
     (r"(\d+) ms with the predicted DC alone and (\d+) ms with the two steps at 1 thread\n\(2 threads: (\d+) / (\d+) ms;",
      [gbench("sparse", f"BM_RestoreKodakDc/dc_iterations:{n}/threads:{t}/real_time_median") for t in (1, 2) for n in (0, 2)],
      [0.5] * 4),
+    (r"\(`BM_RestoreKodak`, kodim05, median of 3,\n`reports/sparse/bench_sparse.json`, 2026-12-24\): (\d+) ms at stride 2 on 2 threads \((\d+) ms on one\), (\d+) ms at\nstride 1 \((\d+) ms on one\)",
+     [gbench("sparse", f"BM_RestoreKodak/stride:{s}/threads:{t}/real_time_median") for s, t in ((2, 2), (2, 1), (1, 2), (1, 1))],
+     [0.5] * 4),
     # The Table-2 condition (thesis-kowa in value space, since 2026-12-24): sparse and LISTA tables.
     (r"\| OMP blind, Ψ ∈ \{0, 4, 8\}, the values dictionary \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) / ([\d.]+) / ([\d.]+) \| ([\d.]+) \|",
      t2_psnr_ci("sparse", "omp-blind-values", VALUES) + [t2("sparse", "omp-blind-values", m, dataset=VALUES) for m in ("ssim", "ssim_luma", "ssim_volume", "seconds_per_image")],

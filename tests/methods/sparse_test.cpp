@@ -4,6 +4,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -135,6 +136,32 @@ TEST(Patches, WindowedAveragingKeepsConsistentPatchesAndWeightsTheCentre) {
   EXPECT_THROW(patch_window(8, -1.0), UsageError);
   EXPECT_THROW(patch_window(8, std::nan("")), UsageError);
   EXPECT_THROW(accumulate_patches(s, wt, v, two, 4, patch_window(3, 1.0)), Error);
+}
+
+// The accumulation runs in bands of rows on several threads; every pixel must still get the same
+// additions in the same order as one sequential pass over the patches, to the bit (patch sizes and
+// images chosen so that patches straddle band edges and the last rows).
+TEST(Patches, AccumulationInBandsIsTheSequentialSumToTheBit) {
+  for (const auto& [W, H, p, stride] : std::vector<std::array<int, 4>>{{37, 29, 8, 1}, {64, 70, 8, 2}, {9, 17, 5, 3}, {8, 8, 8, 1}}) {
+    Image img(W, H, 3);
+    for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = float(std::sin(0.37 * double(i)) * 1.7 + 0.3);
+    const Origins o = patch_grid(W, H, p, stride);
+    Eigen::MatrixXd v = extract_patches(img, o, p);
+    v.array() += 1e-3 * Eigen::ArrayXXd::Random(v.rows(), v.cols());  // overlapping patches disagree
+    const std::vector<float> win = patch_window(p, 1.7);
+    Image sum(W, H, 3), w(W, H, 1), want_sum(W, H, 3), want_w(W, H, 1);
+    accumulate_patches(sum, w, v, o, p, win);
+    for (std::size_t i = 0; i < o.size(); ++i)
+      for (int y = 0; y < p; ++y)
+        for (int x = 0; x < p; ++x) {
+          const float wt = win[std::size_t(y) * p + x];
+          for (int c = 0; c < 3; ++c)
+            want_sum.at(o[i].first + x, o[i].second + y, c) += wt * static_cast<float>(v((c * p + y) * p + x, Eigen::Index(i)));
+          want_w.at(o[i].first + x, o[i].second + y) += wt;
+        }
+    ASSERT_EQ(sum.data, want_sum.data) << W << "x" << H;
+    ASSERT_EQ(w.data, want_w.data) << W << "x" << H;
+  }
 }
 
 TEST(Patches, ChannelDcRemovalLeavesZeroMeanPerChannel) {

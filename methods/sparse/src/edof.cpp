@@ -4,10 +4,12 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/parallel.h"
 #include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/patches.h"
 #include "phasebench/simulate/psi_map.h"
@@ -18,6 +20,9 @@ namespace phasebench::sparse {
 Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats,
                    const LearnedDecoder* decoder, const EdofOracle* oracle, simulate::PsfCache* psfs) {
   const auto t0 = std::chrono::steady_clock::now();
+  // The pursuit and the patch loops run on the OpenMP threads; OpenBLAS's own pool on the same cores
+  // for D^T X would fight them (2 threads ran slower than 1: 534 against 376 ms a Kodak image).
+  const BlasSingleThread one_blas_thread;
   if (raw.channels != 1) throw UsageError("restore: the raw image must have one channel (a Bayer mosaic)");
   if (opt.stride < 1) throw UsageError("restore: stride must be >= 1");
   if (opt.sub >= static_cast<int>(dict.psis().size())) throw UsageError("restore: sub-dictionary index out of range");
@@ -55,49 +60,23 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
   OmpOptions sharp_omp;
   sharp_omp.max_atoms = opt.max_atoms;
   if (oracle_codes) sharp_coder = std::make_unique<BatchOmp>(d);
+  const int pp = p * p;
+  const std::size_t ns = dict.psis().size();
+  // Patches go through in chunks, in order (the same sums as all at once): the working matrices stay
+  // a few MB and are reused, where one phase's 96k patches at once took ~150 MB of fresh pages a call.
+  const std::size_t chunk = 4096;
+  Eigen::MatrixXd y, x, t;
   for (int phase = 0; phase < 4; ++phase) {
     const Origins o = origins_of_phase(all, phase);
     if (o.empty()) continue;
     const auto& coder = opt.sub < 0 ? dict.joint(phase) : dict.sub(opt.sub, phase);
-    Eigen::MatrixXd y = extract_patches(raw, o, p);
-    Eigen::MatrixXd dc = remove_mosaic_dc(y, patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p));
-    SparseCodes z;
-    if (oracle_dc || oracle_codes) {
-      Eigen::MatrixXd t = extract_patches(*oracle->truth, o, p);
-      const Eigen::MatrixXd true_dc = remove_channel_dc(t, 3);
-      if (oracle_dc) dc = true_dc;
-      if (oracle_codes) z = sharp_coder->encode(t, sharp_omp);
-    }
-    if (!oracle_codes) z = coder.omp->encode(y, omp);
+    const auto colours = patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p);
     // Sharp patches: per-colour DC + D (a / s) (Eq. 58: the same sharp atoms behind every sub-dictionary),
     // or per-colour DC + D_dec a with a learned decoder.
     const Eigen::MatrixXd* dec = decoder ? &decoder->atoms[std::size_t(phase)] : nullptr;
     if (dec && dec->cols() != Eigen::Index(coder.columns.size())) throw Error("restore: the decoder belongs to another dictionary");
-    Eigen::MatrixXd x(d.rows(), Eigen::Index(o.size()));
-    const int pp = p * p;
-#pragma omp parallel for schedule(static)
-    for (int i = 0; i < z.signals; ++i) {
-      auto col = x.col(i);
-      for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).setConstant(dc(c, i));
-      for (int j = 0; j < z.count[i]; ++j) {
-        const std::size_t k = std::size_t(i) * z.stride + j;
-        if (dec) {
-          col.noalias() += z.coef[k] * dec->col(z.atom[k]);
-          continue;
-        }
-        if (oracle_codes) {  // a code over D itself
-          col.noalias() += z.coef[k] * d.col(z.atom[k]);
-          continue;
-        }
-        const auto& m = coder.columns[z.atom[k]];
-        col.noalias() += (z.coef[k] / m.norm) * d.col(m.atom);
-        if (predict_dc)  // the DC this atom's blur brought into the raw patch is not the sharp patch's
-          for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).array() -= (z.coef[k] / m.norm) * m.dc_shift[std::size_t(c)];
-      }
-    }
     // For the back-projection only: each patch's origin, its code's energy per sub-dictionary and the
     // sub-dictionary holding most of it (told: the told one; -1 for an empty code).
-    const std::size_t ns = dict.psis().size();
     auto& subs = phase_sub[std::size_t(phase)];
     auto& pe = phase_energy[std::size_t(phase)];
     if (back_project) {
@@ -105,21 +84,56 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
       subs.assign(o.size(), opt.sub);
       pe.assign(o.size() * ns, 0.0);
     }
-    for (int i = 0; i < z.signals; ++i) {
-      atoms_used += z.count[i];
-      if (oracle_codes) continue;  // codes over D: no sub-dictionary
-      for (int j = 0; j < z.count[i]; ++j) {
-        const std::size_t k = std::size_t(i) * z.stride + j;
-        const int sub = coder.columns[z.atom[k]].sub;
-        st.sub_usage[std::size_t(sub)] += z.coef[k] * z.coef[k];
-        if (back_project) pe[std::size_t(i) * ns + std::size_t(sub)] += z.coef[k] * z.coef[k];
+    for (std::size_t first = 0; first < o.size(); first += chunk) {
+      const Origins oc(o.begin() + std::ptrdiff_t(first), o.begin() + std::ptrdiff_t(std::min(o.size(), first + chunk)));
+      y = extract_patches(raw, oc, p);
+      Eigen::MatrixXd dc = remove_mosaic_dc(y, colours);
+      SparseCodes z;
+      if (oracle_dc || oracle_codes) {
+        t = extract_patches(*oracle->truth, oc, p);
+        const Eigen::MatrixXd true_dc = remove_channel_dc(t, 3);
+        if (oracle_dc) dc = true_dc;
+        if (oracle_codes) z = sharp_coder->encode(t, sharp_omp);
       }
-      if (back_project && opt.sub < 0 && z.count[i] > 0) {
-        const auto e = pe.begin() + std::ptrdiff_t(std::size_t(i) * ns);
-        subs[std::size_t(i)] = int(std::max_element(e, e + std::ptrdiff_t(ns)) - e);
+      if (!oracle_codes) z = coder.omp->encode(y, omp);
+      x.resize(d.rows(), Eigen::Index(oc.size()));
+#pragma omp parallel for schedule(static)
+      for (int i = 0; i < z.signals; ++i) {
+        auto col = x.col(i);
+        for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).setConstant(dc(c, i));
+        for (int j = 0; j < z.count[i]; ++j) {
+          const std::size_t k = std::size_t(i) * z.stride + j;
+          if (dec) {
+            col.noalias() += z.coef[k] * dec->col(z.atom[k]);
+            continue;
+          }
+          if (oracle_codes) {  // a code over D itself
+            col.noalias() += z.coef[k] * d.col(z.atom[k]);
+            continue;
+          }
+          const auto& m = coder.columns[z.atom[k]];
+          col.noalias() += (z.coef[k] / m.norm) * d.col(m.atom);
+          if (predict_dc)  // the DC this atom's blur brought into the raw patch is not the sharp patch's
+            for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).array() -= (z.coef[k] / m.norm) * m.dc_shift[std::size_t(c)];
+        }
       }
+      for (int i = 0; i < z.signals; ++i) {
+        atoms_used += z.count[i];
+        if (oracle_codes) continue;  // codes over D: no sub-dictionary
+        const std::size_t n = first + std::size_t(i);  // the patch's index in its phase
+        for (int j = 0; j < z.count[i]; ++j) {
+          const std::size_t k = std::size_t(i) * z.stride + j;
+          const int sub = coder.columns[z.atom[k]].sub;
+          st.sub_usage[std::size_t(sub)] += z.coef[k] * z.coef[k];
+          if (back_project) pe[n * ns + std::size_t(sub)] += z.coef[k] * z.coef[k];
+        }
+        if (back_project && opt.sub < 0 && z.count[i] > 0) {
+          const auto e = pe.begin() + std::ptrdiff_t(n * ns);
+          subs[n] = int(std::max_element(e, e + std::ptrdiff_t(ns)) - e);
+        }
+      }
+      accumulate_patches(sum, weight, x, oc, p, window);
     }
-    accumulate_patches(sum, weight, x, o, p, window);
     st.patches += o.size();
   }
   Image out = average_patches(sum, weight);
@@ -132,7 +146,6 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
     io.model = simulate::BlurModel::Linear;  // one Psi per re-imaged frame
     // Blind: each patch's Psi by the code energy of every patch within dc_vote_px (a box), so that
     // one patch's stray choice of sub-dictionary does not re-image it through the wrong PSF.
-    const std::size_t ns = dict.psis().size();
     if (opt.sub < 0 && opt.dc_vote_px > 0) {
       const int W = raw.width, H = raw.height, R = opt.dc_vote_px;
       std::vector<double> integral(std::size_t(W + 1) * (H + 1) * ns, 0.0);  // summed-area table per sub
@@ -171,12 +184,16 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
             simulate::form_coded_image(out, simulate::constant_psi_map(cam, raw.width, raw.height, dict.psis()[j]), *psfs, io),
             dict.cfa());
         residual[j] = raw;
+#pragma omp parallel for schedule(static)
         for (std::size_t q = 0; q < raw.data.size(); ++q) residual[j].data[q] -= again.data[q];
       }
       Image corr(raw.width, raw.height, 3);
+      const int bands = std::max(1, std::min(raw.height, 16));
       for (int phase = 0; phase < 4; ++phase) {
         const Origins& o = phase_origins[std::size_t(phase)];
         const auto colours = patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p);
+        std::vector<std::array<double, 3>> mean(o.size());  // per patch and colour: dc_step x the residual's mean
+#pragma omp parallel for schedule(static)
         for (std::size_t i = 0; i < o.size(); ++i) {
           const Image& r = residual[std::size_t(phase_sub[std::size_t(phase)][i])];
           double m[3] = {0, 0, 0};
@@ -187,14 +204,24 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
               m[c] += r.at(o[i].first + x, o[i].second + y, 0);
               ++n[c];
             }
-          for (int c = 0; c < 3; ++c) m[c] = n[c] ? opt.dc_step * m[c] / n[c] : 0.0;
-          for (int y = 0; y < p; ++y)
-            for (int x = 0; x < p; ++x) {
-              const float w = window.empty() ? 1.0f : window[std::size_t(y * p + x)];
-              for (int c = 0; c < 3; ++c) corr.at(o[i].first + x, o[i].second + y, c) += float(w * m[c]);
-            }
+          for (int c = 0; c < 3; ++c) mean[i][std::size_t(c)] = n[c] ? opt.dc_step * m[c] / n[c] : 0.0;
+        }
+        // Added in the patches' order within bands of rows, as accumulate_patches does: the same bytes.
+#pragma omp parallel for schedule(dynamic, 1)
+        for (int b = 0; b < bands; ++b) {
+          const int r0 = int(std::int64_t(b) * raw.height / bands), r1 = int(std::int64_t(b + 1) * raw.height / bands);
+          for (std::size_t i = 0; i < o.size(); ++i) {
+            const auto [ox, oy] = o[i];
+            if (oy >= r1 || oy + p <= r0) continue;
+            for (int y = std::max(0, r0 - oy); y < std::min(p, r1 - oy); ++y)
+              for (int x = 0; x < p; ++x) {
+                const float w = window.empty() ? 1.0f : window[std::size_t(y * p + x)];
+                for (int c = 0; c < 3; ++c) corr.at(ox + x, oy + y, c) += float(w * mean[i][std::size_t(c)]);
+              }
+          }
         }
       }
+#pragma omp parallel for schedule(static)
       for (int y = 0; y < raw.height; ++y)
         for (int x = 0; x < raw.width; ++x) {
           const float w = weight.at(x, y, 0);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/parallel.h"
 
 namespace phasebench::sparse {
 
@@ -99,8 +100,8 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
     lv.solveInPlace(ws.gamma.head(n));
     lv.transpose().solveInPlace(ws.gamma.head(n));
     // alpha = alpha0 - G_I gamma_I
-    ws.beta.setZero();
-    for (int j = 0; j < n; ++j) ws.beta.noalias() += ws.gamma[j] * g.col(ws.chosen[j]);
+    ws.beta.noalias() = ws.gamma[0] * g.col(ws.chosen[0]);  // not zeroed first: a K-long memset per step
+    for (int j = 1; j < n; ++j) ws.beta.noalias() += ws.gamma[j] * g.col(ws.chosen[j]);
     ws.alpha = a0 - ws.beta;
     // ||x - D_I gamma||^2 = ||x||^2 - gamma^T alpha0_I, since G_II gamma = alpha0_I.
     residual = std::max(0.0, x_norm_sq - ws.gamma.head(n).dot(ws.a0i.head(n)));
@@ -156,6 +157,7 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
                 std::to_string(d_.rows()));
   SparseCodes all;
   const Eigen::Index n = x.cols();
+  const BlasSingleThread one_blas_thread;  // the OpenMP threads share the product out themselves
   // Chunks bound the K x chunk correlation block; it is allocated once and reused (a fresh 10-40 MB
   // result per product costs more in page faults than the product itself).
   const Eigen::Index chunk = 4096;
@@ -164,7 +166,14 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
   for (Eigen::Index s = 0; s < n; s += chunk) {
     const Eigen::Index m = std::min(chunk, n - s);
     if (dtx.cols() != m) dtx.resize(d_.cols(), m);
-    dtx.noalias() = dt_ * x.middleCols(s, m);  // D^T X by BLAS
+    // D^T X by BLAS, one single-threaded product per block of columns on each OpenMP thread (each
+    // column's dot products are the same whichever block it falls in).
+    const Eigen::Index block = 512, blocks = (m + block - 1) / block;
+#pragma omp parallel for schedule(static) if (blocks > 1 && !omp_in_parallel())
+    for (Eigen::Index b = 0; b < blocks; ++b) {
+      const Eigen::Index c0 = b * block, w = std::min(block, m - c0);
+      dtx.middleCols(c0, w).noalias() = dt_ * x.middleCols(s + c0, w);
+    }
     nsq = x.middleCols(s, m).colwise().squaredNorm().transpose();
     SparseCodes part = encode_from_correlations(dtx, nsq, opt);
     if (s == 0) {
