@@ -4,12 +4,10 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "phasebench/core/error.h"
-#include "phasebench/core/parallel.h"
 #include "phasebench/methods/sparse/decoder.h"
 #include "phasebench/methods/sparse/patches.h"
 #include "phasebench/simulate/psi_map.h"
@@ -20,9 +18,6 @@ namespace phasebench::sparse {
 Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const EdofOptions& opt, EdofStats* stats,
                    const LearnedDecoder* decoder, const EdofOracle* oracle, simulate::PsfCache* psfs) {
   const auto t0 = std::chrono::steady_clock::now();
-  // The pursuit and the patch loops run on the OpenMP threads; OpenBLAS's own pool on the same cores
-  // for D^T X would fight them (2 threads ran slower than 1: 534 against 376 ms a Kodak image).
-  const BlasSingleThread one_blas_thread;
   if (raw.channels != 1) throw UsageError("restore: the raw image must have one channel (a Bayer mosaic)");
   if (opt.stride < 1) throw UsageError("restore: stride must be >= 1");
   if (opt.sub >= static_cast<int>(dict.psis().size())) throw UsageError("restore: sub-dictionary index out of range");
@@ -65,7 +60,7 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
   // Patches go through in chunks, in order (the same sums as all at once): the working matrices stay
   // a few MB and are reused, where one phase's 96k patches at once took ~150 MB of fresh pages a call.
   const std::size_t chunk = 4096;
-  Eigen::MatrixXd y, x, t;
+  Eigen::MatrixXd raw_chunk, sharp_chunk, truth_chunk;  // reused from chunk to chunk
   for (int phase = 0; phase < 4; ++phase) {
     const Origins o = origins_of_phase(all, phase);
     if (o.empty()) continue;
@@ -86,20 +81,20 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
     }
     for (std::size_t first = 0; first < o.size(); first += chunk) {
       const Origins oc(o.begin() + std::ptrdiff_t(first), o.begin() + std::ptrdiff_t(std::min(o.size(), first + chunk)));
-      y = extract_patches(raw, oc, p);
-      Eigen::MatrixXd dc = remove_mosaic_dc(y, colours);
+      raw_chunk = extract_patches(raw, oc, p);
+      Eigen::MatrixXd dc = remove_mosaic_dc(raw_chunk, colours);
       SparseCodes z;
       if (oracle_dc || oracle_codes) {
-        t = extract_patches(*oracle->truth, oc, p);
-        const Eigen::MatrixXd true_dc = remove_channel_dc(t, 3);
+        truth_chunk = extract_patches(*oracle->truth, oc, p);
+        const Eigen::MatrixXd true_dc = remove_channel_dc(truth_chunk, 3);
         if (oracle_dc) dc = true_dc;
-        if (oracle_codes) z = sharp_coder->encode(t, sharp_omp);
+        if (oracle_codes) z = sharp_coder->encode(truth_chunk, sharp_omp);
       }
-      if (!oracle_codes) z = coder.omp->encode(y, omp);
-      x.resize(d.rows(), Eigen::Index(oc.size()));
+      if (!oracle_codes) z = coder.omp->encode(raw_chunk, omp);
+      sharp_chunk.resize(d.rows(), Eigen::Index(oc.size()));
 #pragma omp parallel for schedule(static)
       for (int i = 0; i < z.signals; ++i) {
-        auto col = x.col(i);
+        auto col = sharp_chunk.col(i);
         for (int c = 0; c < 3; ++c) col.segment(c * pp, pp).setConstant(dc(c, i));
         for (int j = 0; j < z.count[i]; ++j) {
           const std::size_t k = std::size_t(i) * z.stride + j;
@@ -132,7 +127,7 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
           subs[n] = int(std::max_element(e, e + std::ptrdiff_t(ns)) - e);
         }
       }
-      accumulate_patches(sum, weight, x, oc, p, window);
+      accumulate_patches(sum, weight, sharp_chunk, oc, p, window);
     }
     st.patches += o.size();
   }
@@ -188,7 +183,6 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
         for (std::size_t q = 0; q < raw.data.size(); ++q) residual[j].data[q] -= again.data[q];
       }
       Image corr(raw.width, raw.height, 3);
-      const int bands = std::max(1, std::min(raw.height, 16));
       for (int phase = 0; phase < 4; ++phase) {
         const Origins& o = phase_origins[std::size_t(phase)];
         const auto colours = patch_cfa_colours(dict.cfa(), phase % 2, phase / 2, p);
@@ -206,20 +200,14 @@ Image restore_edof(const Image& raw, const MultiFocusDictionary& dict, const Edo
             }
           for (int c = 0; c < 3; ++c) mean[i][std::size_t(c)] = n[c] ? opt.dc_step * m[c] / n[c] : 0.0;
         }
-        // Added in the patches' order within bands of rows, as accumulate_patches does: the same bytes.
-#pragma omp parallel for schedule(dynamic, 1)
-        for (int b = 0; b < bands; ++b) {
-          const int r0 = int(std::int64_t(b) * raw.height / bands), r1 = int(std::int64_t(b + 1) * raw.height / bands);
-          for (std::size_t i = 0; i < o.size(); ++i) {
-            const auto [ox, oy] = o[i];
-            if (oy >= r1 || oy + p <= r0) continue;
-            for (int y = std::max(0, r0 - oy); y < std::min(p, r1 - oy); ++y)
-              for (int x = 0; x < p; ++x) {
-                const float w = window.empty() ? 1.0f : window[std::size_t(y * p + x)];
-                for (int c = 0; c < 3; ++c) corr.at(ox + x, oy + y, c) += float(w * mean[i][std::size_t(c)]);
-              }
+        // Added in the patches' order within bands of rows, as accumulate_patches adds: the same bytes.
+        for_patch_rows_in_bands(raw.height, o, p, [&](std::size_t i, int y) {
+          const auto [ox, oy] = o[i];
+          for (int x = 0; x < p; ++x) {
+            const float w = window.empty() ? 1.0f : window[std::size_t(y * p + x)];
+            for (int c = 0; c < 3; ++c) corr.at(ox + x, oy + y, c) += float(w * mean[i][std::size_t(c)]);
           }
-        }
+        });
       }
 #pragma omp parallel for schedule(static)
       for (int y = 0; y < raw.height; ++y)

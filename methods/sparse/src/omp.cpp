@@ -157,7 +157,9 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
                 std::to_string(d_.rows()));
   SparseCodes all;
   const Eigen::Index n = x.cols();
-  const BlasSingleThread one_blas_thread;  // the OpenMP threads share the product out themselves
+  // The OpenMP threads share the product out themselves: OpenBLAS's own pool on the same cores would
+  // fight them (a Kodak restore on 2 threads ran slower than on 1: 534 against 376 ms).
+  const BlasSingleThread one_blas_thread;
   // Chunks bound the K x chunk correlation block; it is allocated once and reused (a fresh 10-40 MB
   // result per product costs more in page faults than the product itself).
   const Eigen::Index chunk = 4096;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <string>
 
 #include "phasebench/core/error.h"
@@ -77,25 +76,15 @@ std::vector<float> patch_window(int patch, double sigma_px) {
 void accumulate_patches(Image& sum, Image& weight, const Eigen::MatrixXd& p, const Origins& origins, int patch,
                         const std::vector<float>& window) {
   if (!window.empty() && window.size() != std::size_t(patch) * patch) throw Error("accumulate_patches: window of the wrong size");
-  // Overlapping patches write the same pixels, so each thread owns a band of rows and adds every
-  // patch's rows inside it, in the patches' order: each pixel's sum is the same sequence of additions
-  // (the same bytes) for any number of bands.
-  const int bands = std::max(1, std::min(sum.height, 16));
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int b = 0; b < bands; ++b) {
-    const int r0 = int(std::int64_t(b) * sum.height / bands), r1 = int(std::int64_t(b + 1) * sum.height / bands);
-    for (std::size_t i = 0; i < origins.size(); ++i) {
-      const auto [x0, y0] = origins[i];
-      if (y0 >= r1 || y0 + patch <= r0) continue;
-      for (int y = std::max(0, r0 - y0); y < std::min(patch, r1 - y0); ++y)
-        for (int x = 0; x < patch; ++x) {
-          const float w = window.empty() ? 1.0f : window[std::size_t(y) * patch + x];
-          for (int c = 0; c < sum.channels; ++c)
-            sum.at(x0 + x, y0 + y, c) += w * static_cast<float>(p((c * patch + y) * patch + x, Eigen::Index(i)));
-          weight.at(x0 + x, y0 + y) += w;
-        }
+  for_patch_rows_in_bands(sum.height, origins, patch, [&](std::size_t i, int y) {
+    const auto [x0, y0] = origins[i];
+    for (int x = 0; x < patch; ++x) {
+      const float w = window.empty() ? 1.0f : window[std::size_t(y) * patch + x];
+      for (int c = 0; c < sum.channels; ++c)
+        sum.at(x0 + x, y0 + y, c) += w * static_cast<float>(p((c * patch + y) * patch + x, Eigen::Index(i)));
+      weight.at(x0 + x, y0 + y) += w;
     }
-  }
+  });
 }
 
 Image average_patches(const Image& sum, const Image& weight) {

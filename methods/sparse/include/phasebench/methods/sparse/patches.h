@@ -2,6 +2,8 @@
 // Image patches as column vectors, and their overlap-averaged reassembly. A patch of side p over C
 // channels is stored channel-major then row-major: v[(c * p + y) * p + x].
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -29,6 +31,24 @@ Eigen::MatrixXd remove_channel_dc(Eigen::MatrixXd& patches, int channels);
 // 1 at the centre. A restored patch is least reliable at its border, where the blur brings in
 // content from outside it, so its centre counts more. Throws if sigma_px is negative or not finite.
 std::vector<float> patch_window(int patch, double sigma_px);
+
+// add(i, y) for every patch i and every row y (0 ... patch - 1) of it that falls in the image's
+// `height` rows, over the OpenMP threads in bands of rows: a thread owns a band and visits the
+// patches in their order, so every pixel gets its patches' additions in the same order (the same
+// bytes) at any thread count, while overlapping patches never write one pixel from two threads.
+template <class AddRow>
+void for_patch_rows_in_bands(int height, const Origins& origins, int patch, AddRow&& add) {
+  const int bands = std::max(1, std::min(height, 16));
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int b = 0; b < bands; ++b) {
+    const int r0 = int(std::int64_t(b) * height / bands), r1 = int(std::int64_t(b + 1) * height / bands);
+    for (std::size_t i = 0; i < origins.size(); ++i) {
+      const int y0 = origins[i].second;
+      if (y0 >= r1 || y0 + patch <= r0) continue;
+      for (int y = std::max(0, r0 - y0); y < std::min(patch, r1 - y0); ++y) add(i, y);
+    }
+  }
+}
 
 // Adds patches into `sum` and counts into `weight` (both W x H; `weight` one channel), each pixel
 // of a patch weighted by `window` (patch_window; empty: weight 1).
