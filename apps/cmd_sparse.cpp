@@ -18,7 +18,7 @@ void register_sparse(CLI::App& app) {
     struct A {
       std::vector<std::string> images{"shared:natural"};
       std::string out;
-      int samples = 40000, trained_atoms = 256, atoms = 192, iterations = 10, sparsity = 6;
+      int samples = 40000, trained_atoms = 256, atoms = 192, iterations = 10, sparsity = 6, patch = 8;
       bool exact = false;
       std::string photo_encoding = "srgb";
     };
@@ -35,6 +35,8 @@ void register_sparse(CLI::App& app) {
     t->add_option("--atoms", a->atoms, "Atoms kept (lowest spectral spread)")->capture_default_str()->check(CLI::Range(1, 4096));
     t->add_option("--iterations", a->iterations, "K-SVD iterations")->capture_default_str()->check(CLI::Range(0, 1000));
     t->add_option("--sparsity", a->sparsity, "Atoms per training patch")->capture_default_str()->check(CLI::Range(1, 192));
+    t->add_option("--patch", a->patch, "Patch side in pixels")
+        ->capture_default_str()->check(CLI::Range(4, 32));
     t->add_flag("--exact", a->exact, "Exact (SVD) atom update instead of the approximate one");
     t->add_option("--photo-encoding", a->photo_encoding,
                   "srgb: photographs decoded to linear light; values: their stored values taken as intensities (for value-space sets)")
@@ -55,6 +57,7 @@ void register_sparse(CLI::App& app) {
         check_output_folder("sparse train", "--out", a->out, {"dictionary.npy", "dictionary.json"}, inputs);
         const FolderLock lock(a->out, "sparse train --out");
         sparse::DictionaryTrainingOptions o;
+        o.patch = a->patch;
         o.samples = a->samples;
         o.trained_atoms = a->trained_atoms;
         o.atoms = a->atoms;
@@ -72,7 +75,7 @@ void register_sparse(CLI::App& app) {
         cmd += " --samples " + std::to_string(a->samples) + " --trained-atoms " + std::to_string(a->trained_atoms) +
                " --atoms " + std::to_string(a->atoms) + " --iterations " + std::to_string(a->iterations) + " --sparsity " +
                std::to_string(a->sparsity) + (a->exact ? " --exact" : "") +
-               (o.photo_values ? " --photo-encoding values" : "");
+               (o.photo_values ? " --photo-encoding values" : "") + (a->patch != 8 ? " --patch " + std::to_string(a->patch) : "");
         d.provenance["command"] = cmd;
         d.provenance["image_sources"] = a->images;
         sparse::save_dictionary(d, a->out);

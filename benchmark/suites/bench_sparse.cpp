@@ -108,4 +108,30 @@ void BM_RestoreKodakDc(benchmark::State& state) {
   set_thread_count(0);
 }
 BENCHMARK(BM_RestoreKodakDc)->ArgsProduct({{0, 2}, {1, 2}})->ArgNames({"dc_iterations", "threads"})->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// The -p12 rows of reproduce sparse: 12-px patches (models/sparse/natural-384-p12-values, 384 atoms per
+// sub-dictionary), at most 16 atoms a patch at the error gain 1.0, the predicted DC and two DC steps,
+// stride 2; on the same raw (imaged in light; the time does not depend on the encoding).
+void BM_RestoreKodakPatch12(benchmark::State& state) {
+  set_thread_count(static_cast<int>(state.range(0)));
+  static const MultiFocusDictionary dict = [] {
+    const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-384-p12-values");
+    MultiFocusOptions mo;
+    mo.context = context_from_dictionary(sharp);
+    mo.predict_dc = true;
+    return MultiFocusDictionary(sharp, kowa_optics(), mo);
+  }();
+  const Image& raw = kodak_raw();
+  static simulate::PsfCache psfs(kowa_optics());
+  EdofOptions eo;
+  eo.dc_iterations = 2;
+  eo.max_atoms = 16;
+  eo.error_gain = 1.0;
+  EdofStats st;
+  for (auto _ : state) benchmark::DoNotOptimize(restore_edof(raw, dict, eo, &st, nullptr, nullptr, &psfs));
+  state.counters["patches"] = double(st.patches);
+  state.counters["mean_atoms"] = st.mean_atoms;
+  set_thread_count(0);
+}
+BENCHMARK(BM_RestoreKodakPatch12)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMillisecond);
 }  // namespace

@@ -608,6 +608,50 @@ TEST(Edof, BlindRestoreBeatsTheDemosaicedRawOnAHeldOutImage) {
   EXPECT_EQ(r.data, r2.data);
 }
 
+// Patches other than 8x8 (`sparse train --patch`): a 12-px dictionary is trained, saved and loaded
+// with its size, its atoms are unit-norm and DC-free per channel, and the blind restore with it beats
+// the raw on a held-out crop; a raw smaller than one patch is refused.
+TEST(Edof, TwelvePixelPatchesTrainSaveAndRestore) {
+  DictionaryTrainingOptions o;
+  o.patch = 12;
+  o.samples = 6000;
+  o.trained_atoms = 96;
+  o.atoms = 72;
+  o.ksvd.iterations = 3;
+  const std::vector<fs::path> files = {kShared / "natural" / "brick.png", kShared / "natural" / "chelsea.png",
+                                       kShared / "natural" / "coffee.png"};
+  Dictionary trained = train_dictionary(files, o);
+  trained.provenance["image_sources"] = std::vector<std::string>{};
+  const fs::path dir = fs::temp_directory_path() / "phasebench-dict-p12";
+  fs::remove_all(dir);
+  save_dictionary(trained, dir);
+  const Dictionary d = load_dictionary(dir);
+  fs::remove_all(dir);
+  ASSERT_EQ(d.patch, 12);
+  ASSERT_EQ(d.atoms.rows(), 3 * 12 * 12);
+  ASSERT_EQ(d.size(), 72);
+  for (int a = 0; a < d.size(); ++a) {
+    EXPECT_NEAR(d.atoms.col(a).norm(), 1.0, 1e-5);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(d.atoms.col(a).segment(c * 144, 144).sum(), 0.0, 1e-5);
+  }
+  const simulate::Optics optics(kowa());
+  MultiFocusOptions mo;  // learned context blur from the same three images
+  for (const auto& im : read_training_images(files)) mo.context.images.push_back(im);
+  mo.context.samples = 6000;
+  const MultiFocusDictionary dict(d, optics, mo);
+  const Image aif = crop(read_linear_rgb(kShared / "kodak" / "kodim07.png"), 200, 100, 256, 192);
+  const Scene s = capture(aif, Image(256, 192, {"Psi"}, 6.0f), 3);
+  EdofStats st;
+  const Image r = restore_edof(s.raw, dict, {}, &st);
+  ASSERT_EQ(r.width, 256);
+  ASSERT_EQ(r.height, 192);
+  const double gain = srgb_psnr(aif, r) - srgb_psnr(aif, s.preview);
+  std::printf("12-px OMP blind: %.3f dB over the raw\n", gain);
+  EXPECT_GT(gain, 1.0);
+  EXPECT_GT(st.mean_atoms, 0.5);
+  EXPECT_THROW(restore_edof(Image(10, 10, 1, 0.5f), dict, {}), UsageError);
+}
+
 TEST(Edof, HardCasesGiveFiniteImagesInRange) {
   const simulate::Optics optics(kowa());
   const MultiFocusDictionary dict(load_dictionary(kModel), optics, {});  // zero-context: no training images needed

@@ -22,17 +22,20 @@ struct DictionaryChoice {
   std::filesystem::path dir;
   bool context = true;  // learned context blur (else zero-context)
   bool predict_dc = false;  // "dc": "predicted" (MultiFocusOptions::predict_dc), restore methods only
+  double min_norm = MultiFocusOptions{}.min_norm;  // "min_norm": blurred atoms weaker than this are dropped
   static DictionaryChoice read(JsonFields& o, bool restore = true) {
     DictionaryChoice d;
     d.dir = o.has("dictionary") ? std::filesystem::path(o.string("dictionary")) : default_dictionary_dir();
     if (!o.has("dictionary")) o.raw("dictionary");
     d.context = o.string("atom_blur", {"context", "zero"}, "context") == "context";
     if (restore) d.predict_dc = o.string("dc", {"raw", "predicted"}, "raw") == "predicted";
+    d.min_norm = o.number("min_norm", 1e-6, 0.5, d.min_norm);
     return d;
   }
   json describe() const {
     json j = {{"dictionary", repo_relative(dir)}, {"atom_blur", context ? "context" : "zero"}};
     if (predict_dc) j["dc"] = "predicted";  // listed only when set, so the default's record stays as it was
+    if (min_norm != MultiFocusOptions{}.min_norm) j["min_norm"] = min_norm;
     return j;
   }
   MultiFocusOptions options(std::vector<double> psis, const ContextTraining& ctx) const {
@@ -40,6 +43,7 @@ struct DictionaryChoice {
     mo.psis = std::move(psis);
     mo.context = ctx;
     mo.predict_dc = predict_dc;
+    mo.min_norm = min_norm;
     return mo;
   }
   Dictionary load(ContextTraining* context_out) const {
