@@ -160,10 +160,7 @@ class SparseDepthMethod : public MethodBase {
   void prepare(const simulate::CameraConfig& c, const simulate::Optics& o) override {
     ContextTraining context;
     const Dictionary d = dict_.load(&context);
-    MultiFocusOptions mo;
-    mo.psis = psis_;
-    mo.context = context;
-    dict_obj_ = std::make_unique<MultiFocusDictionary>(d, o, mo);
+    dict_obj_ = std::make_unique<MultiFocusDictionary>(d, o, dict_.options(psis_, context));  // min_norm too
     so_.noise_sigma_dn = c.sensor.noise.awgn_sigma_dn;
   }
   MethodOutput run(const MethodInput& in) override {
