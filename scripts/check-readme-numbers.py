@@ -910,16 +910,21 @@ CHECKS = [
      [rep("sparse-multifocus", VALUES, f"min-norm-{v}-dcbp") for v in ("0.05", "0.08", "0.12", "0.16", "0.22")], [0.005] * 5),
     (r"\*\*26\.10, \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], with 12-px patches",
      paired3("reports/sparse/paired-p12.json", "omp-blind-values-p12:raw-demosaiced"), [0.005] * 3),
-    (r"\+([\d.]+) \[−([\d.]+), \+([\d.]+)\] dB under thesis-table2 \(([\d.]+) against ([\d.]+); 7 of 16 images\) and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] on\nthesis-kowa \(([\d.]+) against ([\d.]+); 15 of 16\); told Ψ −([\d.]+) \[−([\d.]+), −([\d.]+)\] and −([\d.]+) \[−([\d.]+), \+([\d.]+)\]",
+    (r"blind\n\+([\d.]+) \[−([\d.]+), \+([\d.]+)\] dB under thesis-table2 and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] on thesis-kowa, told −([\d.]+) and −([\d.]+)\.",
      [paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-blind-p12:omp-blind-dcbp"), lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-blind-p12:omp-blind-dcbp", 0)(),
-      paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-blind-p12:omp-blind-dcbp", 1),
-      rep("sparse-patch-size/linear", "kodak-uniform-psi8-table2", "omp-blind-p12"), rep("sparse-patch-size/linear", "kodak-uniform-psi8-table2", "omp-blind-dcbp")] +
-     paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-blind-p12:omp-blind-dcbp") +
-     [rep("sparse-patch-size/linear", "kodak-uniform-psi8", "omp-blind-p12"), rep("sparse-patch-size/linear", "kodak-uniform-psi8", "omp-blind-dcbp"),
-      lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-told-psi-p12:omp-told-psi-dcbp")(), lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-told-psi-p12:omp-told-psi-dcbp", 0)(),
-      lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-told-psi-p12:omp-told-psi-dcbp", 1)(),
-      lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-told-psi-p12:omp-told-psi-dcbp")(), lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-told-psi-p12:omp-told-psi-dcbp", 0)(),
-      paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-told-psi-p12:omp-told-psi-dcbp", 1)], [0.005] * 16),
+      paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-blind-p12:omp-blind-dcbp", 1)] + paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-blind-p12:omp-blind-dcbp") +
+     [lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-told-psi-p12:omp-told-psi-dcbp")(), lambda: -paired("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-told-psi-p12:omp-told-psi-dcbp")()],
+     [0.005] * 8),
+    (r"8 px ([\d.]+) dB, 12 px with ≤ 16 atoms at the gain\n1\.0 / 1\.15 / 1\.4 ([\d.]+) / ([\d.]+) / ([\d.]+)\)",
+     [rep("sparse-patch-size/light", "heldout2-light-set", m) for m in ("p8-256-192", "p12-512-384-atoms16-gain1.0", "p12-512-384-atoms16-gain1.15", "p12-512-384-atoms16-gain1.4")],
+     [0.005] * 4),
+    (r"blind \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB under thesis-table2 \(([\d.]+) against ([\d.]+)\) and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] on thesis-kowa\n\(([\d.]+) against ([\d.]+); 16 of 16\), told \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\]\.",
+     paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-blind-p12-gain1.15:omp-blind-dcbp") +
+     [rep("sparse-patch-size/linear", "kodak-uniform-psi8-table2", "omp-blind-p12-gain1.15"), rep("sparse-patch-size/linear", "kodak-uniform-psi8-table2", "omp-blind-dcbp")] +
+     paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-blind-p12-gain1.15:omp-blind-dcbp") +
+     [rep("sparse-patch-size/linear", "kodak-uniform-psi8", "omp-blind-p12-gain1.15"), rep("sparse-patch-size/linear", "kodak-uniform-psi8", "omp-blind-dcbp")] +
+     paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8-table2.json", "omp-told-psi-p12-gain1.15:omp-told-psi-dcbp") + paired3("reports/sparse-patch-size/linear/paired-kodak-uniform-psi8.json", "omp-told-psi-p12-gain1.15:omp-told-psi-dcbp"),
+     [0.005] * 16),
     (r"\| … the DC from the truth \(oracle\) \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\], 16 of 16 \|",
      board_ci("sparse-oracles", VALUES, "omp-oracle-dc") + [rep("sparse-oracles", VALUES, "omp-oracle-dc", "ssim")] +
      paired3("reports/sparse-oracles/paired.json", "omp-oracle-dc:omp-blind-values"), [0.005, 0.005, 0.005, 0.0005, 0.005, 0.005, 0.005]),
