@@ -885,6 +885,8 @@ CHECKS = [
      [rep("sparse-patch-size", "heldout2-set", m) for m in ("p8-256-192", "p10-256-192", "p12-384-288", "p12-512-384", "p14-512-384")], [0.005] * 5),
     (r"\| ≤ 16 atoms, error gain 1\.0 \| ([\d.]+) \| ([\d.]+) \| \| \*\*([\d.]+)\*\* \| \|",
      [rep("sparse-patch-size", "heldout2-set", m) for m in ("p8-256-192-atoms16-gain1.0", "p10-256-192-atoms16-gain1.0", "p12-512-384-atoms16-gain1.0")], [0.005] * 3),
+    (r"an aggregation window of σ 2 / 3 / 4 / 6 px ([\d.]+) / ([\d.]+) /\n([\d.]+) / ([\d.]+), a third DC step ([\d.]+), a 48-px Ψ vote ([\d.]+)\.",
+     [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms16-gain1.0-{k}") for k in ("window2", "window3", "window4", "window6", "steps3", "vote48")], [0.005] * 6),
     (r"\(4 items; raw ([\d.]+) dB\)", [rep("sparse-patch-size", "heldout2-set", "raw")], [0.005]),
     (r"the atom limit 8 / 16 / 24 scores ([\d.]+) / ([\d.]+) / ([\d.]+) dB at the error gain 0\.8,\n([\d.]+) / ([\d.]+) / ([\d.]+) at 1\.0 and ([\d.]+) / ([\d.]+) / ([\d.]+) at 1\.15",
      [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms{a}-gain{g}" if (a, g) != (8, "1.15") else "p12-512-384") for g in ("0.8", "1.0", "1.15") for a in (8, 16, 24)], [0.005] * 9),

@@ -12,13 +12,7 @@ cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
 W=out/omp-patch-size
 OUT=${1:-reports/sparse-patch-size}
-mkdir -p "$W/train6" "$W/heldout2"
-for f in ../shared/data/natural/*; do
-  case "$(basename "$f")" in
-    rocket.*|gravel.*) cp -f "$f" "$W/heldout2/" ;;
-    *.png|*.jpg) cp -f "$f" "$W/train6/" ;;
-  esac
-done
+source scripts/natural-heldout2.sh  # the 6 / 2 split of the natural images into $W/train6, $W/heldout2
 cat > "$W/heldout2-values.json" <<JSON
 {"kind": "uniform", "name": "natural-heldout2-values", "camera": "thesis-kowa", "sources": ["$W/heldout2"], "psi": [6, 8], "train_fraction": 0, "seed": 11, "photo_encoding": "values"}
 JSON
@@ -30,8 +24,8 @@ train() {
   [ -f "$d/dictionary.json" ] || "$PB" --seed 1 --log-level warn sparse train --out "$d" --images "$W/train6" --samples 100000 \
     --trained-atoms "$2" --atoms "$3" --iterations 20 --sparsity 6 $enc --patch "$1" > /dev/null
 }
-omp() {  # id dictionary-folder-in-$W extra-json
-  methods="$methods, {\"method\": \"omp\", \"id\": \"$1\", \"dictionary\": \"$W/$2\", \"dc\": \"predicted\", \"dc_iterations\": 2, \"dc_vote_px\": 32$3}"
+omp() {  # id dictionary-folder-in-$W extra-json (STEPS, VOTE: the DC steps and the vote's radius, default 2, 32)
+  methods="$methods, {\"method\": \"omp\", \"id\": \"$1\", \"dictionary\": \"$W/$2\", \"dc\": \"predicted\", \"dc_iterations\": ${STEPS:-2}, \"dc_vote_px\": ${VOTE:-32}$3}"
 }
 methods='{"method": "demosaic", "id": "raw"}'
 for cfg in "8 256 192" "10 256 192" "12 384 288" "12 512 384" "14 512 384"; do
@@ -46,6 +40,11 @@ for atoms in 8 16 24; do
 done
 omp "p8-256-192-atoms16-gain1.0" "dict-p8-256-192" ", \"max_atoms\": 16, \"error_gain\": 1.0"
 omp "p10-256-192-atoms16-gain1.0" "dict-p10-256-192" ", \"max_atoms\": 16, \"error_gain\": 1.0"
+# On top of the chosen 12-px setting: an aggregation window, a third DC step, a wider Psi vote.
+P12=', "max_atoms": 16, "error_gain": 1.0'
+for w in 2 3 4 6; do omp "p12-512-384-atoms16-gain1.0-window$w" "dict-p12-512-384" "$P12, \"window_px\": $w"; done
+STEPS=3 omp "p12-512-384-atoms16-gain1.0-steps3" "dict-p12-512-384" "$P12"
+VOTE=48 omp "p12-512-384-atoms16-gain1.0-vote48" "dict-p12-512-384" "$P12"
 cat > "$W/suite.json" <<JSON
 {"name": "omp-patch-size", "description": "Blind OMP's patch side, dictionary size, atom limit and error gain, chosen on two natural images held out from the 6-image value-space dictionaries (rocket, gravel; Psi 6 and 8, thesis-kowa in value space, AWGN 3 DN, stride 2), all with the predicted DC and two DC back-projection steps. scripts/omp-patch-size.sh.", "datasets": [{"dir": "$W/heldout2-set", "spec": "$W/heldout2-values.json"}], "methods": [$methods], "timing": {"warmup": 0, "repetitions": 1}, "samples": 0, "seed": 1}
 JSON

@@ -57,15 +57,17 @@ const simulate::Optics& kowa_optics() {
   static const simulate::Optics optics(simulate::load_camera("thesis-kowa"));
   return optics;
 }
+// The shipped dictionary `name` through thesis-kowa with learned context blur.
+MultiFocusDictionary shipped_multifocus(const char* name, bool predict_dc) {
+  const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse" / name);
+  MultiFocusOptions mo;
+  mo.context = context_from_dictionary(sharp);
+  mo.predict_dc = predict_dc;
+  return MultiFocusDictionary(sharp, kowa_optics(), mo);
+}
 const MultiFocusDictionary& kodak_dictionary(bool predict_dc) {
-  static const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-192");
-  auto make = [](bool predict) {
-    MultiFocusOptions mo;
-    mo.context = context_from_dictionary(sharp);
-    mo.predict_dc = predict;
-    return MultiFocusDictionary(sharp, kowa_optics(), mo);
-  };
-  static const MultiFocusDictionary plain = make(false), predicted = make(true);
+  static const MultiFocusDictionary plain = shipped_multifocus("natural-192", false),
+                                    predicted = shipped_multifocus("natural-192", true);
   return predict_dc ? predicted : plain;
 }
 const Image& kodak_raw() {
@@ -114,13 +116,7 @@ BENCHMARK(BM_RestoreKodakDc)->ArgsProduct({{0, 2}, {1, 2}})->ArgNames({"dc_itera
 // stride 2; on the same raw (imaged in light; the time does not depend on the encoding).
 void BM_RestoreKodakPatch12(benchmark::State& state) {
   set_thread_count(static_cast<int>(state.range(0)));
-  static const MultiFocusDictionary dict = [] {
-    const Dictionary sharp = load_dictionary(std::filesystem::path(PHASEBENCH_SOURCE_DIR) / "models/sparse/natural-384-p12-values");
-    MultiFocusOptions mo;
-    mo.context = context_from_dictionary(sharp);
-    mo.predict_dc = true;
-    return MultiFocusDictionary(sharp, kowa_optics(), mo);
-  }();
+  static const MultiFocusDictionary dict = shipped_multifocus("natural-384-p12-values", true);
   const Image& raw = kodak_raw();
   static simulate::PsfCache psfs(kowa_optics());
   EdofOptions eo;
