@@ -54,6 +54,46 @@ TEST(BatchOmp, MatchesPlainOmpOnRandomSignals) {
   expect_matches_plain(d, x, opt);
 }
 
+TEST(BatchOmp, OddAtomCountsAndExactTiesPickTheFirstAtomLikeTheReference) {
+  // The pursuit's correlation update and argmax work on blocks of 8 atoms with a scalar tail: atom
+  // counts around the block edge, and exact ties (two orthogonal basis atoms equally correlated)
+  // placed in different lanes, in one block, and across the block and the tail.
+  for (int k : {7, 9, 15, 203}) {
+    const Eigen::MatrixXd d = random_dictionary(24, k, 20 + unsigned(k));
+    OmpOptions opt;
+    opt.max_atoms = 6;
+    expect_matches_plain(d, random_signals(24, 40, 30 + unsigned(k)), opt);
+  }
+  const int dim = 24, k = 203;
+  for (auto [lo, hi] : {std::pair{3, 10}, {2, 6}, {5, 201}, {196, 200}}) {
+    Eigen::MatrixXd d = random_dictionary(dim, k, 41);
+    d.col(lo).setZero();
+    d.col(hi).setZero();
+    d(0, lo) = 1;  // e_0 and e_1: orthogonal unit atoms
+    d(1, hi) = 1;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(dim);
+    x[0] = x[1] = 1;  // |<x, e_0>| = |<x, e_1>| = 1 exactly
+    // Every other atom orthogonal to x, so the tie is the maximum.
+    for (int j = 0; j < k; ++j)
+      if (j != lo && j != hi) {
+        d(0, j) = 0.3 * d(0, j);
+        d(1, j) = -d(0, j);
+        d.col(j).normalize();
+      }
+    OmpOptions opt;
+    opt.max_atoms = 2;
+    const SparseCodes z = BatchOmp(d).encode(x, opt);
+    ASSERT_EQ(z.count[0], 2) << lo << "," << hi;
+    EXPECT_EQ(z.atom[0], lo) << "tie between atoms " << lo << " and " << hi;
+    EXPECT_EQ(z.atom[1], hi);
+    EXPECT_NEAR(z.coef[0], 1.0, 1e-12);
+    EXPECT_NEAR(z.residual_sq[0], 0.0, 1e-20);
+    const PlainOmpResult r = plain_omp(d, x, opt);
+    ASSERT_EQ(r.atoms.size(), 2u);
+    EXPECT_EQ(r.atoms[0], lo);
+  }
+}
+
 TEST(BatchOmp, MatchesPlainOmpOnRealPatches) {
   // Atoms and signals are DC-free 8x8x3 patches of two different natural images.
   const Image a = read_linear_rgb(std::string(PHASEBENCH_SHARED_DATA) + "/natural/astronaut.png");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "phasebench/core/error.h"
@@ -47,12 +48,87 @@ BatchOmp::BatchOmp(Eigen::MatrixXd dictionary) : d_(std::move(dictionary)) {
 namespace {
 // One signal's pursuit over the Gram matrix. Work arrays are passed in to avoid allocation.
 struct Workspace {
-  Eigen::VectorXd alpha, beta;
+  Eigen::VectorXd alpha;
   Eigen::MatrixXd l;  // lower-triangular Cholesky factor of G_II, max_atoms x max_atoms
   std::vector<int> chosen;
-  std::vector<char> used;
+  std::vector<const double*> columns;  // G's columns of the chosen atoms
   Eigen::VectorXd w, gamma, a0i;
 };
+
+// Portable 4-double vectors (GCC vector extensions): AVX registers in the AVX2 clone, SSE pairs in
+// the default one, the same IEEE operations in both.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+using v4d = double __attribute__((vector_size(32)));
+using v4l = long long __attribute__((vector_size(32)));
+inline v4d load4(const double* p) {
+  v4d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store4(double* p, const v4d& v) { std::memcpy(p, &v, sizeof v); }
+
+// alpha = alpha0 - sum_j gamma_j G[:, chosen_j] in one pass over the K atoms (the n columns are read
+// together, the sums stay in registers: n passes over a K-long beta cost twice as much). Each element
+// is the same multiplies and adds, in the same order, as Eigen's beta = g0 * c0; beta += g1 * c1 ...;
+// alpha = alpha0 - beta. Cloned for AVX2 without FMA, so the bytes do not depend on the CPU.
+__attribute__((target_clones("avx2", "default"))) void update_correlations(const double* __restrict a0,
+                                                                          const double* const* columns,
+                                                                          const double* __restrict gamma, int n,
+                                                                          double* __restrict alpha, int k_atoms) {
+  int k = 0;
+  for (; k + 8 <= k_atoms; k += 8) {
+    v4d b0 = gamma[0] * load4(columns[0] + k), b1 = gamma[0] * load4(columns[0] + k + 4);
+    for (int j = 1; j < n; ++j) {
+      const double gj = gamma[j];
+      b0 += gj * load4(columns[j] + k);
+      b1 += gj * load4(columns[j] + k + 4);
+    }
+    store4(alpha + k, load4(a0 + k) - b0);
+    store4(alpha + k + 4, load4(a0 + k + 4) - b1);
+  }
+  for (; k < k_atoms; ++k) {
+    double b = gamma[0] * columns[0][k];
+    for (int j = 1; j < n; ++j) b += gamma[j] * columns[j][k];
+    alpha[k] = a0[k] - b;
+  }
+}
+
+// The first index of the largest |alpha| > 0, or -1 (none); its value in `amax`. Each of 8 lanes
+// keeps its own first maximum (strict >), then the lanes are merged, the lowest index winning a tie:
+// the same atom as one scalar loop with a strict `>` (NaN never wins, as there).
+__attribute__((target_clones("avx2", "default"))) int first_abs_max(const double* __restrict alpha, int k_atoms,
+                                                                   double& amax) {
+  const v4l sign_off = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  v4d m0 = {0, 0, 0, 0}, m1 = m0;
+  v4l i0 = {-1, -1, -1, -1}, i1 = i0, k0 = {0, 1, 2, 3}, k1 = {4, 5, 6, 7};
+  const v4l step = {8, 8, 8, 8};
+  int k = 0;
+  for (; k + 8 <= k_atoms; k += 8) {
+    const v4d a0 = (v4d)((v4l)load4(alpha + k) & sign_off), a1 = (v4d)((v4l)load4(alpha + k + 4) & sign_off);
+    const v4l g0 = a0 > m0, g1 = a1 > m1;
+    m0 = g0 ? a0 : m0;
+    i0 = g0 ? k0 : i0;
+    m1 = g1 ? a1 : m1;
+    i1 = g1 ? k1 : i1;
+    k0 += step;
+    k1 += step;
+  }
+  double best = 0;
+  long long at = -1;
+  for (int t = 0; t < 8; ++t) {
+    const double v = t < 4 ? m0[t] : m1[t - 4];
+    const long long i = t < 4 ? i0[t] : i1[t - 4];
+    if (v > best || (v == best && v > 0 && i < at)) best = v, at = i;
+  }
+  for (; k < k_atoms; ++k) {  // the tail's indices follow every lane's
+    const double v = std::abs(alpha[k]);
+    if (v > best) best = v, at = k;
+  }
+  amax = best;
+  return int(at);
+}
+#pragma GCC diagnostic pop
 
 void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, const OmpOptions& opt, Workspace& ws,
             std::int32_t* out_atom, double* out_coef, std::int32_t& out_count, double& out_residual) {
@@ -63,20 +139,15 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
   if (!(x_norm_sq > 0) || !std::isfinite(x_norm_sq) || x_norm_sq <= opt.target_error_sq || lmax <= 0) return;
   Eigen::Map<const Eigen::VectorXd> a0(alpha0, k_atoms);
   ws.alpha = a0;
-  std::fill(ws.used.begin(), ws.used.end(), 0);
   ws.chosen.clear();
+  ws.columns.clear();
   int n = 0;
   double residual = x_norm_sq;
   while (n < lmax) {
-    int best = -1;
+    // The chosen atoms' correlations are zeroed (exactly zero in exact arithmetic, round-off here),
+    // so the argmax skips them without a per-atom flag.
     double amax = 0;
-    for (int k = 0; k < k_atoms; ++k) {
-      const double a = std::abs(ws.alpha[k]);
-      if (!ws.used[k] && a > amax) {
-        amax = a;
-        best = k;
-      }
-    }
+    const int best = first_abs_max(ws.alpha.data(), k_atoms, amax);
     // Nothing left correlates with the residual (a flat patch, or a residual at round-off level).
     if (best < 0 || amax * amax <= 1e-28 * x_norm_sq) break;
     if (n > 0) {
@@ -91,7 +162,7 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
       ws.l(0, 0) = 1.0;
     }
     ws.chosen.push_back(best);
-    ws.used[best] = 1;
+    ws.columns.push_back(g.col(best).data());
     ++n;
     // gamma_I = (L L^T)^-1 alpha0_I
     for (int j = 0; j < n; ++j) ws.a0i[j] = a0[ws.chosen[j]];
@@ -100,9 +171,8 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
     lv.solveInPlace(ws.gamma.head(n));
     lv.transpose().solveInPlace(ws.gamma.head(n));
     // alpha = alpha0 - G_I gamma_I
-    ws.beta.noalias() = ws.gamma[0] * g.col(ws.chosen[0]);  // not zeroed first: a K-long memset per step
-    for (int j = 1; j < n; ++j) ws.beta.noalias() += ws.gamma[j] * g.col(ws.chosen[j]);
-    ws.alpha = a0 - ws.beta;
+    update_correlations(a0.data(), ws.columns.data(), ws.gamma.data(), n, ws.alpha.data(), k_atoms);
+    for (int j = 0; j < n; ++j) ws.alpha[ws.chosen[j]] = 0.0;
     // ||x - D_I gamma||^2 = ||x||^2 - gamma^T alpha0_I, since G_II gamma = alpha0_I.
     residual = std::max(0.0, x_norm_sq - ws.gamma.head(n).dot(ws.a0i.head(n)));
     if (residual <= opt.target_error_sq) break;
@@ -134,10 +204,9 @@ SparseCodes BatchOmp::encode_from_correlations(const Eigen::MatrixXd& dtx, const
   {
     Workspace ws;
     ws.alpha.resize(k_atoms);
-    ws.beta.resize(k_atoms);
     ws.l = Eigen::MatrixXd::Zero(lmax, lmax);
-    ws.used.assign(k_atoms, 0);
     ws.chosen.reserve(lmax);
+    ws.columns.reserve(lmax);
     ws.w.resize(lmax);
     ws.gamma.resize(lmax);
     ws.a0i.resize(lmax);
