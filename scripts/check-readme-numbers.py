@@ -335,6 +335,9 @@ def paired(report_file, pair, i=None):
     return f
 
 
+PT_DT = "reports/sparse-dictionary-training/paired.json"
+
+
 def paired3(report_file, pair):
     return [paired(report_file, pair), paired(report_file, pair, 0), paired(report_file, pair, 1)]
 
@@ -888,6 +891,15 @@ CHECKS = [
     (r"an aggregation window of σ 2 / 3 / 4 / 6 px ([\d.]+) / ([\d.]+) /\n([\d.]+) / ([\d.]+), a third DC step ([\d.]+), a 48-px Ψ vote ([\d.]+)\.",
      [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms16-gain1.0-{k}") for k in ("window2", "window3", "window4", "window6", "steps3", "vote48")], [0.005] * 6),
     (r"\(4 items; raw ([\d.]+) dB\)", [rep("sparse-patch-size", "heldout2-set", "raw")], [0.005]),
+    # The 12-px dictionary's K-SVD training (2026-12-25).
+    (r"against the\nrecipe's ([\d.]+) dB \(100 000 patches", [rep("sparse-dictionary-training", "heldout2-set", "p12-base")], [0.005]),
+    (r"40 iterations \+([\d.]+) \[−([\d.]+), \+([\d.]+)\] dB, training sparsity 10 \+([\d.]+) \[−([\d.]+), \+([\d.]+)\], sparsity 4\n−([\d.]+) \[−([\d.]+), \+([\d.]+)\], the exact SVD atom update −([\d.]+) \[−([\d.]+), \+([\d.]+)\] \(9 min of training against 1\), 200 000\npatches −([\d.]+) \[−([\d.]+), −([\d.]+)\]",
+     [paired(PT_DT, "p12-iterations40:p12-base"), lambda: -paired(PT_DT, "p12-iterations40:p12-base", 0)(), paired(PT_DT, "p12-iterations40:p12-base", 1),
+      paired(PT_DT, "p12-sparsity10:p12-base"), lambda: -paired(PT_DT, "p12-sparsity10:p12-base", 0)(), paired(PT_DT, "p12-sparsity10:p12-base", 1),
+      lambda: -paired(PT_DT, "p12-sparsity4:p12-base")(), lambda: -paired(PT_DT, "p12-sparsity4:p12-base", 0)(), paired(PT_DT, "p12-sparsity4:p12-base", 1),
+      lambda: -paired(PT_DT, "p12-exact:p12-base")(), lambda: -paired(PT_DT, "p12-exact:p12-base", 0)(), paired(PT_DT, "p12-exact:p12-base", 1),
+      lambda: -paired(PT_DT, "p12-samples200k:p12-base")(), lambda: -paired(PT_DT, "p12-samples200k:p12-base", 0)(), lambda: -paired(PT_DT, "p12-samples200k:p12-base", 1)()],
+     [0.0005] * 15),
     (r"the atom limit 8 / 16 / 24 scores ([\d.]+) / ([\d.]+) / ([\d.]+) dB at the error gain 0\.8,\n([\d.]+) / ([\d.]+) / ([\d.]+) at 1\.0 and ([\d.]+) / ([\d.]+) / ([\d.]+) at 1\.15",
      [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms{a}-gain{g}" if (a, g) != (8, "1.15") else "p12-512-384") for g in ("0.8", "1.0", "1.15") for a in (8, 16, 24)], [0.005] * 9),
     (r"a gain over the raw of \*\*\+([\d.]+) \[\+([\d.]+), \+([\d.]+)\]\*\*",
