@@ -892,6 +892,14 @@ CHECKS = [
      [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms16-gain1.0-{k}") for k in ("window2", "window3", "window4", "window6", "steps3", "vote48")], [0.005] * 6),
     (r"\(4 items; raw ([\d.]+) dB\)", [rep("sparse-patch-size", "heldout2-set", "raw")], [0.005]),
     # The 12-px dictionary's K-SVD training (2026-12-25).
+    (r"grace_hopper; downloaded with\n`apt-get download`, nothing installed, package, version and licence in its `provenance.json`\) \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB",
+     paired3(PT_DT, "p12-plus3:p12-base"), [0.0005] * 3),
+    (r"`reproduce sparse` rows `-p12-n11`\) scores blind ([\d.]+) dB, −([\d.]+) \[−([\d.]+), −([\d.]+)\] against\nthe eight-image dictionary \((\d+) of 16 images better\), told −([\d.]+) \[−([\d.]+), −([\d.]+)\]",
+     [t2_psnr_ci("sparse", "omp-blind-values-p12-n11", VALUES)[0]]
+     + [lambda i=i: -paired("reports/sparse/paired-p12-n11.json", "omp-blind-values-p12-n11:omp-blind-values-p12", i)() for i in (None, 0, 1)]
+     + [lambda: load("reports/sparse/paired-p12-n11.json")["pairs"]["omp-blind-values-p12-n11:omp-blind-values-p12"]["better"]]
+     + [lambda i=i: -paired("reports/sparse/paired-p12-n11.json", "omp-told-psi-values-p12-n11:omp-told-psi-values-p12", i)() for i in (None, 0, 1)],
+     [0.005] + [0.0005] * 3 + [0] + [0.0005] * 3),
     (r"against the\nrecipe's ([\d.]+) dB \(100 000 patches", [rep("sparse-dictionary-training", "heldout2-set", "p12-base")], [0.005]),
     (r"40 iterations \+([\d.]+) \[−([\d.]+), \+([\d.]+)\] dB, training sparsity 10 \+([\d.]+) \[−([\d.]+), \+([\d.]+)\], sparsity 4\n−([\d.]+) \[−([\d.]+), \+([\d.]+)\], the exact SVD atom update −([\d.]+) \[−([\d.]+), \+([\d.]+)\] \(9 min of training against 1\), 200 000\npatches −([\d.]+) \[−([\d.]+), −([\d.]+)\]",
      [paired(PT_DT, "p12-iterations40:p12-base"), lambda: -paired(PT_DT, "p12-iterations40:p12-base", 0)(), paired(PT_DT, "p12-iterations40:p12-base", 1),
