@@ -78,6 +78,17 @@ def gbench(report, prefix):
     return f
 
 
+def gbench_file(rel, name):
+    """Real time in ms of the Google Benchmark row named exactly `name` in the JSON file rel."""
+    def f():
+        for b in load(rel)["benchmarks"]:
+            if b["name"] == name:
+                assert b["time_unit"] == "ms", b["time_unit"]
+                return b["real_time"]
+        raise KeyError(name)
+    return f
+
+
 def startup(name):
     return lambda: load("reports/startup/times.json")["seconds"][name]["median"]
 
@@ -891,6 +902,12 @@ CHECKS = [
     (r"an aggregation window of σ 2 / 3 / 4 / 6 px ([\d.]+) / ([\d.]+) /\n([\d.]+) / ([\d.]+), a third DC step ([\d.]+), a 48-px Ψ vote ([\d.]+)\.",
      [rep("sparse-patch-size", "heldout2-set", f"p12-512-384-atoms16-gain1.0-{k}") for k in ("window2", "window3", "window4", "window6", "steps3", "vote48")], [0.005] * 6),
     (r"\(4 items; raw ([\d.]+) dB\)", [rep("sparse-patch-size", "heldout2-set", "raw")], [0.005]),
+    # The pursuit's speed-up (2026-12-25): medians of 5 before and after.
+    (r"on 2 threads: the 12-px blind restore of kodim05 (\d+) → (\d+) ms \(1 thread (\d+) → (\d+) ms\), the\n8-px rows with both DC options (\d+) → (\d+) ms, plain 8-px blind (\d+) → (\d+) ms, Batch-OMP alone over 576 atoms\n(\d+) → (\d+) ms\.",
+     [gbench_file(f"reports/sparse/bench_sparse_pursuit_{w}.json", f"{n}/real_time_median") for n, w in
+      [(n, w) for n in ("BM_RestoreKodakPatch12/threads:2", "BM_RestoreKodakPatch12/threads:1", "BM_RestoreKodakDc/dc_iterations:2/threads:2",
+                        "BM_RestoreKodak/stride:2/threads:2", "BM_BatchOmp/atoms:576/threads:2") for w in ("before", "after")]],
+     [0.5] * 10),
     # The 12-px dictionary's K-SVD training (2026-12-25).
     (r"grace_hopper; downloaded with\n`apt-get download`, nothing installed, package, version and licence in its `provenance.json`\) \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB",
      paired3(PT_DT, "p12-plus3:p12-base"), [0.0005] * 3),
