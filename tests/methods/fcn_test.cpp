@@ -2,6 +2,7 @@
 // in-graph imaging against brute force and simulate's mosaic, training that lowers the loss (patch
 // classifier and FCN), determinism, model files, and inference on hard inputs.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <ATen/CPUGeneratorImpl.h>
 
@@ -9,6 +10,7 @@
 #include <fstream>
 
 #include "phasebench/core/error.h"
+#include "phasebench/core/parallel.h"
 #include "phasebench/core/image_io.h"
 #include "phasebench/core/json_fields.h"
 #include "phasebench/core/npy.h"
@@ -574,6 +576,25 @@ TEST(FcnModel, ShippedModelsReadTheHeldOutStripsAsBefore) {
     EXPECT_NEAR(e.mad_continuous, pin.mad_continuous, 0.03) << pin.name;
     EXPECT_NEAR(e.confusion.top1(), pin.top1, 0.01) << pin.name;
   }
+}
+
+// LibTorch's first op sets OpenMP's thread count of the calling thread to its own default (1 on a
+// 2-core VM); every OpenMP region after an FCN call, e.g. the next method in the harness, then ran on
+// one core. Inference must leave the process at phasebench's thread count.
+TEST(FcnModel, InferenceLeavesTheProcessAtPhasebenchsThreadCount) {
+  set_thread_count(2);
+  DepthModel m = load_model(fs::path(PHASEBENCH_SOURCE_DIR) / "models" / "fcn" / kDefaultModel);
+  EXPECT_EQ(omp_get_max_threads(), 2) << "after loading";
+  estimate_depth(m, Image(64, 48, 1, 0.4f), Output::Continuous);
+  EXPECT_EQ(omp_get_max_threads(), 2) << "after inference";
+  EXPECT_EQ(torch::get_num_threads(), 2);
+  int team = 0;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+  }
+  EXPECT_EQ(team, 2) << "a parallel region after the FCN";
 }
 
 // Without a "model" the continuous output reads kDefaultModel and the class map kDefaultDiscreteModel

@@ -1,5 +1,7 @@
 #include "phasebench/methods/fcn/network.h"
 
+#include <omp.h>
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -7,6 +9,7 @@
 #include "phasebench/core/atomic_file.h"
 #include "phasebench/core/error.h"
 #include "phasebench/core/json_fields.h"
+#include "phasebench/core/parallel.h"
 #include "phasebench/core/paths.h"
 #include "phasebench/core/sha256.h"
 
@@ -270,7 +273,18 @@ void record_class_prior(const fs::path& dir, const std::vector<double>& prior, c
   write_text_atomic(mj, j.dump(1) + "\n");
 }
 
+// LibTorch's first op sets OpenMP's thread count of the calling thread to its own default (1 on this
+// 2-core VM), which every later OpenMP region of the process then inherits: after an FCN call the
+// harness ran each following method on one core. Pinning LibTorch to phasebench's thread count
+// first keeps both at --threads.
+void pin_torch_threads(int threads) {
+  const int n = threads > 0 ? threads : thread_count();
+  if (torch::get_num_threads() != n) torch::set_num_threads(n);
+  if (omp_get_max_threads() != n) omp_set_num_threads(n);
+}
+
 DepthModel load_model(const fs::path& dir) {
+  pin_torch_threads(0);
   const fs::path mj = dir / "model.json", pt = dir / "model.pt";
   if (!fs::exists(mj) || !fs::exists(pt))
     throw UsageError("FCN model " + dir.string() + ": needs model.json and model.pt (train one with `phasebench train fcn`)");
@@ -418,7 +432,7 @@ DepthEstimate estimate_depth(DepthModel& m, const Image& raw, Output out, int th
   const auto t0 = std::chrono::steady_clock::now();
   if (out == Output::Continuous && !m.continuous)
     throw UsageError("FCN depth: this model's regression head is not trained; use the discrete output (fcn-discrete)");
-  if (threads > 0) torch::set_num_threads(threads);
+  pin_torch_threads(threads);
   c10::InferenceMode inference;  // no autograd records, no version counters
   m.net->eval();
   const torch::Tensor x = raw_tensor(raw);
