@@ -21,7 +21,7 @@ v() { dpkg-deb -f "$OUT"/debs/"$1"_*.deb Version; }
 cat > "$OUT/provenance.json" <<JSON
 {"images": [
   {"file": "china.jpg", "package": "python3-sklearn", "version": "$(v python3-sklearn)", "path": "/usr/lib/python3/dist-packages/sklearn/datasets/images/china.jpg", "licence": "CC BY 2.0 (danielbuechele, Flickr), per the package's images/README.txt"},
-  {"file": "flower.jpg", "package": "python3-sklearn", "version": "$(v python3-sklearn)", "path": "/usr/lib/python3/dist-packages/sklearn/datasets/images/flower.jpg", "licence": "CC BY 2.0 (vultilion, Flickr), per the package's images/README.txt"},
+  {"file": "flower.jpg", "package": "python3-sklearn", "version": "$(v python3-sklearn)", "path": "/usr/lib/python3/dist-packages/sklearn/datasets/images/flower.jpg", "licence": "CC BY 2.0 (Flickr; the package's images/README.txt credits danielbuechele, its source link is the photostream of vultilion)"},
   {"file": "grace_hopper.jpg", "package": "python-matplotlib-data", "version": "$(v python-matplotlib-data)", "path": "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg", "licence": "matplotlib sample data, distributed under the package's copyright file (US Navy photograph, public domain)"}
 ], "use": "training only; never evaluation"}
 JSON

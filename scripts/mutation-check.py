@@ -166,7 +166,7 @@ MUTANTS = [
      "&& edges.data[i] <= 0.5f ? 1.0f : 0.0f;", "&& edges.data[i] <= 1.5f ? 1.0f : 0.0f;",
      "phasebench_fcn", [("fcn_test", "FcnTrain.FcnDiscreteAndContinuousLossesFall")]),
     ("fcn-torch-threads-not-pinned", "methods/fcn/src/network.cpp",
-     "  if (torch::get_num_threads() != n) torch::set_num_threads(n);\n  if (omp_get_max_threads() != n) omp_set_num_threads(n);",
+     "  if (torch::get_num_threads() != n) torch::set_num_threads(n);",
      "  (void)n;",
      "phasebench_fcn", [("fcn_test", "FcnModel.InferenceLeavesTheProcessAtPhasebenchsThreadCount")]),
     ("omp-argmax-tie-takes-the-later-atom", "methods/sparse/src/omp.cpp",

@@ -12,10 +12,7 @@ cd "$(dirname "$0")/.."
 PB=${PB:-build/release/apps/phasebench}
 W=out/omp-patch-size
 OUT=${1:-reports/sparse-patch-size}
-source scripts/natural-heldout2.sh  # the 6 / 2 split of the natural images into $W/train6, $W/heldout2
-cat > "$W/heldout2-values.json" <<JSON
-{"kind": "uniform", "name": "natural-heldout2-values", "camera": "thesis-kowa", "sources": ["$W/heldout2"], "psi": [6, 8], "train_fraction": 0, "seed": 11, "photo_encoding": "values"}
-JSON
+source scripts/natural-heldout2.sh  # the 6 / 2 split into $W/train6, $W/heldout2; $W/heldout2-values.json
 # K-SVD on the six training images, PATCH-px patches, TRAINED atoms learnt, KEPT kept: $W/dict-pPATCH-TRAINED-KEPT.
 # LIGHT=1: trained in linear light instead, in $W/lin-dict-pPATCH-TRAINED-KEPT.
 train() {

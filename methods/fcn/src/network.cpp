@@ -1,7 +1,5 @@
 #include "phasebench/methods/fcn/network.h"
 
-#include <omp.h>
-
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -276,11 +274,10 @@ void record_class_prior(const fs::path& dir, const std::vector<double>& prior, c
 // LibTorch's first op sets OpenMP's thread count of the calling thread to its own default (1 on this
 // 2-core VM), which every later OpenMP region of the process then inherits: after an FCN call the
 // harness ran each following method on one core. Pinning LibTorch to phasebench's thread count
-// first keeps both at --threads.
+// first keeps both at --threads (LibTorch's OpenMP build reads and sets OpenMP's own count).
 void pin_torch_threads(int threads) {
   const int n = threads > 0 ? threads : thread_count();
   if (torch::get_num_threads() != n) torch::set_num_threads(n);
-  if (omp_get_max_threads() != n) omp_set_num_threads(n);
 }
 
 DepthModel load_model(const fs::path& dir) {

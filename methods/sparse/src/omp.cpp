@@ -138,7 +138,6 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
   out_residual = x_norm_sq;
   if (!(x_norm_sq > 0) || !std::isfinite(x_norm_sq) || x_norm_sq <= opt.target_error_sq || lmax <= 0) return;
   Eigen::Map<const Eigen::VectorXd> a0(alpha0, k_atoms);
-  ws.alpha = a0;
   ws.chosen.clear();
   ws.columns.clear();
   int n = 0;
@@ -147,7 +146,7 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
     // The chosen atoms' correlations are zeroed (exactly zero in exact arithmetic, round-off here),
     // so the argmax skips them without a per-atom flag.
     double amax = 0;
-    const int best = first_abs_max(ws.alpha.data(), k_atoms, amax);
+    const int best = first_abs_max(n == 0 ? alpha0 : ws.alpha.data(), k_atoms, amax);
     // Nothing left correlates with the residual (a flat patch, or a residual at round-off level).
     if (best < 0 || amax * amax <= 1e-28 * x_norm_sq) break;
     if (n > 0) {
