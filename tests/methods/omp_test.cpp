@@ -179,14 +179,16 @@ TEST(BatchOmp, RejectsNonUnitAtomsNamingThem) {
 
 TEST(BatchOmp, SameResultForOneAndManyChunksOfSignals) {
   const Eigen::MatrixXd d = random_dictionary(32, 64, 8);
-  const Eigen::MatrixXd x = random_signals(32, 9000, 9);  // > one 8192-signal chunk
+  const Eigen::MatrixXd x = random_signals(32, 9000, 9);  // 141 blocks of 64 signals, the last one short
   OmpOptions opt;
   opt.max_atoms = 5;
+  opt.target_error_sq = 0.05;  // so each signal's own norm decides where its pursuit stops
   const SparseCodes all = BatchOmp(d).encode(x, opt);
   const SparseCodes tail = BatchOmp(d).encode(x.rightCols(10), opt);
   for (int i = 0; i < 10; ++i) {
     const int k = 8990 + i;
     ASSERT_EQ(all.count[k], tail.count[i]);
+    EXPECT_EQ(all.residual_sq[k], tail.residual_sq[i]);
     for (int j = 0; j < tail.count[i]; ++j)
       EXPECT_EQ(all.coef[std::size_t(k) * all.stride + j], tail.coef[std::size_t(i) * tail.stride + j]);
   }

@@ -185,13 +185,13 @@ void pursue(const Eigen::MatrixXd& g, const double* alpha0, double x_norm_sq, co
 }
 }  // namespace
 
-SparseCodes BatchOmp::encode_from_correlations(const Eigen::MatrixXd& dtx, const Eigen::VectorXd& x_norm_sq,
-                                               const OmpOptions& opt) const {
-  if (dtx.rows() != g_.rows()) throw Error("BatchOmp: correlations have the wrong number of rows");
-  if (x_norm_sq.size() != dtx.cols()) throw Error("BatchOmp: one norm per signal expected");
+SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) const {
+  if (x.rows() != d_.rows())
+    throw Error("BatchOmp: signals have " + std::to_string(x.rows()) + " rows, the dictionary " +
+                std::to_string(d_.rows()));
   if (opt.max_atoms < 0) throw UsageError("omp: max_atoms must be >= 0");
   SparseCodes out;
-  out.signals = static_cast<int>(dtx.cols());
+  out.signals = static_cast<int>(x.cols());
   out.stride = std::max(0, std::min(opt.max_atoms, atoms()));
   out.count.assign(out.signals, 0);
   out.atom.assign(std::size_t(out.signals) * out.stride, -1);
@@ -199,7 +199,16 @@ SparseCodes BatchOmp::encode_from_correlations(const Eigen::MatrixXd& dtx, const
   out.residual_sq.assign(out.signals, 0.0);
   const int k_atoms = atoms();
   const int lmax = std::max(1, out.stride);
-#pragma omp parallel
+  // The OpenMP threads share the work out themselves: OpenBLAS's own pool on the same cores would
+  // fight them (a Kodak restore on 2 threads ran slower than on 1: 534 against 376 ms).
+  const BlasSingleThread one_blas_thread;
+  // Each task takes a block of signals through D^T X (one single-threaded BLAS product) and straight
+  // on through their pursuits, so the K x block correlations stay in the core's cache: computed as a
+  // frame-wide product first they were written to memory, zeroed by Eigen before the product, and
+  // read back by the pursuit (3 passes over ~0.9 GB for a 12-px Kodak restore). A column's dot
+  // products do not depend on the block it falls in, so the codes are the same at any thread count.
+  const Eigen::Index block = 64, blocks = (x.cols() + block - 1) / block;
+#pragma omp parallel if (blocks > 1 && !omp_in_parallel())
   {
     Workspace ws;
     ws.alpha.resize(k_atoms);
@@ -209,57 +218,21 @@ SparseCodes BatchOmp::encode_from_correlations(const Eigen::MatrixXd& dtx, const
     ws.w.resize(lmax);
     ws.gamma.resize(lmax);
     ws.a0i.resize(lmax);
-#pragma omp for schedule(dynamic, 256)
-    for (int i = 0; i < out.signals; ++i) {
-      const std::size_t o = std::size_t(i) * out.stride;
-      pursue(g_, dtx.col(i).data(), x_norm_sq[i], opt, ws, out.atom.data() + o, out.coef.data() + o, out.count[i],
-             out.residual_sq[i]);
+    Eigen::MatrixXd dtx(k_atoms, block);  // reused from block to block
+#pragma omp for schedule(dynamic, 1)
+    for (Eigen::Index b = 0; b < blocks; ++b) {
+      const Eigen::Index c0 = b * block, w = std::min(block, x.cols() - c0);
+      auto corr = dtx.leftCols(w);
+      corr.noalias() = dt_ * x.middleCols(c0, w);
+      for (Eigen::Index j = 0; j < w; ++j) {
+        const int i = static_cast<int>(c0 + j);
+        const std::size_t o = std::size_t(i) * out.stride;
+        pursue(g_, corr.col(j).data(), x.col(c0 + j).squaredNorm(), opt, ws, out.atom.data() + o,
+               out.coef.data() + o, out.count[i], out.residual_sq[i]);
+      }
     }
   }
   return out;
-}
-
-SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) const {
-  if (x.rows() != d_.rows())
-    throw Error("BatchOmp: signals have " + std::to_string(x.rows()) + " rows, the dictionary " +
-                std::to_string(d_.rows()));
-  SparseCodes all;
-  const Eigen::Index n = x.cols();
-  // The OpenMP threads share the product out themselves: OpenBLAS's own pool on the same cores would
-  // fight them (a Kodak restore on 2 threads ran slower than on 1: 534 against 376 ms).
-  const BlasSingleThread one_blas_thread;
-  // Chunks bound the K x chunk correlation block; it is allocated once and reused (a fresh 10-40 MB
-  // result per product costs more in page faults than the product itself).
-  const Eigen::Index chunk = 4096;
-  Eigen::MatrixXd dtx;
-  Eigen::VectorXd nsq;
-  for (Eigen::Index s = 0; s < n; s += chunk) {
-    const Eigen::Index m = std::min(chunk, n - s);
-    if (dtx.cols() != m) dtx.resize(d_.cols(), m);
-    // D^T X by BLAS, one single-threaded product per block of columns on each OpenMP thread (each
-    // column's dot products are the same whichever block it falls in).
-    const Eigen::Index block = 512, blocks = (m + block - 1) / block;
-#pragma omp parallel for schedule(static) if (blocks > 1 && !omp_in_parallel())
-    for (Eigen::Index b = 0; b < blocks; ++b) {
-      const Eigen::Index c0 = b * block, w = std::min(block, m - c0);
-      dtx.middleCols(c0, w).noalias() = dt_ * x.middleCols(s + c0, w);
-    }
-    nsq = x.middleCols(s, m).colwise().squaredNorm().transpose();
-    SparseCodes part = encode_from_correlations(dtx, nsq, opt);
-    if (s == 0) {
-      all = std::move(part);
-      continue;
-    }
-    all.signals += part.signals;
-    all.count.insert(all.count.end(), part.count.begin(), part.count.end());
-    all.atom.insert(all.atom.end(), part.atom.begin(), part.atom.end());
-    all.coef.insert(all.coef.end(), part.coef.begin(), part.coef.end());
-    all.residual_sq.insert(all.residual_sq.end(), part.residual_sq.begin(), part.residual_sq.end());
-  }
-  if (n == 0) {
-    all.stride = std::max(0, std::min(opt.max_atoms, atoms()));
-  }
-  return all;
 }
 
 PlainOmpResult plain_omp(const Eigen::MatrixXd& d, const Eigen::VectorXd& x, const OmpOptions& opt) {

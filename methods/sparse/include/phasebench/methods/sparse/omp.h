@@ -41,9 +41,6 @@ class BatchOmp {
   // Codes every column of X (dim x N). Parallel over signals; the result does not depend on the
   // thread count. Zero (or all-zero-correlation) signals get an empty code.
   SparseCodes encode(const Eigen::MatrixXd& x, const OmpOptions& opt) const;
-  // The same from precomputed D^T X (K x N) and ||x||^2 (N): the pursuit itself.
-  SparseCodes encode_from_correlations(const Eigen::MatrixXd& dtx, const Eigen::VectorXd& x_norm_sq,
-                                       const OmpOptions& opt) const;
 
  private:
   Eigen::MatrixXd d_, dt_, g_;  // dt_ = D^T stored explicitly: a plain (not transposed) GEMM operand
