@@ -347,6 +347,7 @@ def paired(report_file, pair, i=None):
 
 
 PT_DT = "reports/sparse-dictionary-training/paired.json"
+PT_WT = "reports/lista/table2-warm-transposed/paired.json"
 
 
 def paired3(report_file, pair):
@@ -914,6 +915,27 @@ CHECKS = [
       [(n, w) for n in ("BM_RestoreKodakPatch12/threads:1", "BM_RestoreKodakPatch12/threads:2", "BM_RestoreKodakDc/dc_iterations:2/threads:1",
                         "BM_RestoreKodakDc/dc_iterations:2/threads:2", "BM_RestoreKodak/stride:2/threads:1") for w in ("before", "after")]],
      [0.5] * 10),
+    # LISTA's value-space T = 8 recipe under thesis-table2 (2026-12-25, later).
+    (r"T = 8 scores \*\*([\d.]+) dB\*\*, \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over its own T = 4\n\((\d+) of 16 images\) and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over the shipped T = 8 \(a gain of \+([\d.]+) over the raw",
+     [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2-warm-transposed")]
+     + paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t4-table2-transposed")
+     + [lambda: load(PT_WT)["pairs"]["lista-t8-table2-warm-transposed:lista-t4-table2-transposed"]["better"]]
+     + paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t8-table2")
+     + [lambda: rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2-warm-transposed")()
+        - rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "raw-demosaiced")()],
+     [0.005] + [0.0005] * 3 + [0] + [0.0005] * 3 + [0.005]),
+    (r"pair has T = 8 −([\d.]+) \[−([\d.]+), −([\d.]+)\] below\. Its T = 4 scores ([\d.]+) dB, −([\d.]+) \[−([\d.]+), \+([\d.]+)\] against the shipped",
+     [lambda i=i: -paired(PT_WT, "lista-t8-table2:lista-t4-table2", i)() for i in (None, 0, 1)]
+     + [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t4-table2-transposed")]
+     + [lambda: -paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2")(), lambda: -paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2", 0)(),
+        paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2", 1)],
+     [0.0005] * 3 + [0.005] + [0.0005] * 3),
+    (r"loses −([\d.]+)\s\[−([\d.]+), −([\d.]+)\] \((\d+) of 16\), the transposes then give back \+([\d.]+) \[−([\d.]+), \+([\d.]+)\]",
+     [lambda i=i: -paired(PT_WT, "lista-t4-table2-retrain:lista-t4-table2", i)() for i in (None, 0, 1)]
+     + [lambda: load(PT_WT)["pairs"]["lista-t4-table2-retrain:lista-t4-table2"]["better"]]
+     + [paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2-retrain"), lambda: -paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2-retrain", 0)(),
+        paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2-retrain", 1)],
+     [0.0005] * 3 + [0] + [0.0005] * 3),
     # The 12-px dictionary's K-SVD training (2026-12-25).
     (r"grace_hopper; downloaded with\n`apt-get download`, nothing installed, package, version and licence in its `provenance.json`\) \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] dB",
      paired3(PT_DT, "p12-plus3:p12-base"), [0.0005] * 3),
