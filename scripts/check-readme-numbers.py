@@ -910,7 +910,7 @@ CHECKS = [
                         "BM_RestoreKodak/stride:2/threads:2", "BM_BatchOmp/atoms:576/threads:2") for w in ("before", "after")]],
      [0.5] * 10),
     # One pass per block (2026-12-25, later): medians of 3, the second interleaved round.
-    (r"the 12-px blind restore (\d+) → (\d+) ms on 1 thread and (\d+) → (\d+) ms on 2 \(the first round 1032 → 1035\),\nthe 8-px rows with both DC options (\d+) → (\d+) ms on 1 thread, (\d+) → (\d+) on 2, plain 8-px blind (\d+) → (\d+) on 1:",
+    (r"the 12-px blind restore (\d+) → (\d+) ms on 1 thread and (\d+) → (\d+) ms on 2 \(the first round 1035 → 977\),\nthe 8-px rows with both DC options (\d+) → (\d+) ms on 1 thread, (\d+) → (\d+) on 2, plain 8-px blind (\d+) → (\d+) on 1:",
      [gbench_file(f"reports/sparse/bench_sparse_fused_{w}.json", f"{n}/real_time_median") for n, w in
       [(n, w) for n in ("BM_RestoreKodakPatch12/threads:1", "BM_RestoreKodakPatch12/threads:2", "BM_RestoreKodakDc/dc_iterations:2/threads:1",
                         "BM_RestoreKodakDc/dc_iterations:2/threads:2", "BM_RestoreKodak/stride:2/threads:1") for w in ("before", "after")]],

@@ -179,7 +179,7 @@ TEST(BatchOmp, RejectsNonUnitAtomsNamingThem) {
 
 TEST(BatchOmp, SameResultForOneAndManyChunksOfSignals) {
   const Eigen::MatrixXd d = random_dictionary(32, 64, 8);
-  const Eigen::MatrixXd x = random_signals(32, 9000, 9);  // 141 blocks of 64 signals, the last one short
+  const Eigen::MatrixXd x = random_signals(32, 9000, 9);  // 36 blocks of 256 signals, the last one short
   OmpOptions opt;
   opt.max_atoms = 5;
   opt.target_error_sq = 0.05;  // so each signal's own norm decides where its pursuit stops

@@ -203,11 +203,12 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
   // fight them (a Kodak restore on 2 threads ran slower than on 1: 534 against 376 ms).
   const BlasSingleThread one_blas_thread;
   // Each task takes a block of signals through D^T X (one single-threaded BLAS product) and straight
-  // on through their pursuits, so the K x block correlations stay in the core's cache: computed as a
+  // on through their pursuits, so the K x block correlations stay in cache (2.4 MB at K = 1152): computed as a
   // frame-wide product first they were written to memory, zeroed by Eigen before the product, and
-  // read back by the pursuit (3 passes over ~0.9 GB for a 12-px Kodak restore). A column's dot
-  // products do not depend on the block it falls in, so the codes are the same at any thread count.
-  const Eigen::Index block = 64, blocks = (x.cols() + block - 1) / block;
+  // read back by the pursuit (3 passes over ~0.9 GB for a 12-px Kodak restore). Not much smaller:
+  // each product repacks the whole dictionary (64-signal blocks ran 4 % slower end to end). A column's
+  // dot products do not depend on the block it falls in, so the codes are the same at any thread count.
+  const Eigen::Index block = 256, blocks = (x.cols() + block - 1) / block;
 #pragma omp parallel if (blocks > 1 && !omp_in_parallel())
   {
     Workspace ws;
