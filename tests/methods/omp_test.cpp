@@ -177,14 +177,18 @@ TEST(BatchOmp, RejectsNonUnitAtomsNamingThem) {
   EXPECT_THROW(normalise_columns(z), Error);
 }
 
-TEST(BatchOmp, SameResultForOneAndManyChunksOfSignals) {
+TEST(BatchOmp, SameResultForOneAndManyBlocksOfSignals) {
   const Eigen::MatrixXd d = random_dictionary(32, 64, 8);
   const Eigen::MatrixXd x = random_signals(32, 9000, 9);  // 36 blocks of 256 signals, the last one short
   OmpOptions opt;
   opt.max_atoms = 5;
-  opt.target_error_sq = 0.05;  // so each signal's own norm decides where its pursuit stops
+  opt.target_error_sq = 16.0;  // ||x||^2 ~ 32: each signal's own norm decides where its pursuit stops
   const SparseCodes all = BatchOmp(d).encode(x, opt);
   const SparseCodes tail = BatchOmp(d).encode(x.rightCols(10), opt);
+  int stopped_early = 0;
+  for (int i = 0; i < 10; ++i) stopped_early += tail.count[i] < opt.max_atoms;
+  EXPECT_GT(stopped_early, 0) << "the error target must end some pursuits";
+  EXPECT_LT(stopped_early, 10);
   for (int i = 0; i < 10; ++i) {
     const int k = 8990 + i;
     ASSERT_EQ(all.count[k], tail.count[i]);

@@ -219,7 +219,7 @@ SparseCodes BatchOmp::encode(const Eigen::MatrixXd& x, const OmpOptions& opt) co
     ws.w.resize(lmax);
     ws.gamma.resize(lmax);
     ws.a0i.resize(lmax);
-    Eigen::MatrixXd dtx(k_atoms, block);  // reused from block to block
+    Eigen::MatrixXd dtx(k_atoms, std::min(block, x.cols()));  // reused from block to block
 #pragma omp for schedule(dynamic, 1)
     for (Eigen::Index b = 0; b < blocks; ++b) {
       const Eigen::Index c0 = b * block, w = std::min(block, x.cols() - c0);
