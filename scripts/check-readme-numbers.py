@@ -410,7 +410,7 @@ CHECKS = [
     (r"\(`t8-psi8`\) is the method that is good at Ψ = 8 and bad at Ψ = 0: ([\d.]+) dB at 8, ([\d.]+) at 0, below the raw\n\(([\d.]+)\)",
      [by_psi("dof", "kodak-dof", "lista-t8-psi8", 8), by_psi("dof", "kodak-dof", "lista-t8-psi8", 0), by_psi("dof", "kodak-dof", "demosaic", 0)],
      [0.05] * 3),
-    (r"Table-2 condition until 2026-12-23, whose raw PSNR matches: ([\d.]+) against 22\.63 dB\) the LISTA models made\nfor it score T = 4 ([\d.]+) dB / ([\d.]+), T = 8 ([\d.]+), blind OMP ([\d.]+); the diffraction ceiling there is ([\d.]+) dB",
+    (r"Table-2 condition until 2026-12-23, whose raw PSNR matches: ([\d.]+) against 22\.63 dB\) the LISTA models made\nfor it score T = 4 ([\d.]+) dB / ([\d.]+), T = 8 ([\d.]+) \(since 2026-12-25 started from the trained T = 4, both on transposed pairs\), blind OMP ([\d.]+); the diffraction ceiling there is ([\d.]+) dB",
      [lbm("kodak-uniform-psi8-table2", "demosaic", "psnr_db"), lbm("kodak-uniform-psi8-table2", "lista-t4-table2", "psnr_db"),
       lbm("kodak-uniform-psi8-table2", "lista-t4-table2", "ssim"), lbm("kodak-uniform-psi8-table2", "lista-t8-table2", "psnr_db"),
       lbm("kodak-uniform-psi8-table2", "omp-blind", "psnr_db"), lbm("kodak-uniform-psi8-table2", "diffraction-ceiling", "psnr_db")],
@@ -421,7 +421,7 @@ CHECKS = [
       ltd("lista-t4-renders60 - lista-t4-natural", "ci95", 1), ltd("lista-t8-renders60 - lista-t8-natural"),
       ltd("lista-t8-renders60 - lista-t8-natural", "ci95", 0), ltd("lista-t8-renders60 - lista-t8-natural", "ci95", 1),
       ltd("lista-t4-renders60 - lista-t4-natural", "better_items")], [0.005] * 6 + [0]),
-    (r"scores −([\d.]+) \[−([\d.]+),\n−([\d.]+)\] dB against the 60 at all of theirs\. T = 8 is still no better than T = 4 \(−([\d.]+) \[−([\d.]+), −([\d.]+)\]",
+    (r"scores −([\d.]+) \[−([\d.]+),\n−([\d.]+)\] dB against the 60 at all of theirs\. T = 8 was still no better than T = 4 with that recipe \(−([\d.]+) \[−([\d.]+), −([\d.]+)\]",
      [lambda: -ltd("lista-t4-renders180 - lista-t4-renders60")(), lambda: -ltd("lista-t4-renders180 - lista-t4-renders60", "ci95", 0)(),
       lambda: -ltd("lista-t4-renders180 - lista-t4-renders60", "ci95", 1)(), lambda: -ltd("lista-t8-renders60 - lista-t4-renders60")(),
       lambda: -ltd("lista-t8-renders60 - lista-t4-renders60", "ci95", 0)(), lambda: -ltd("lista-t8-renders60 - lista-t4-renders60", "ci95", 1)()],
@@ -467,12 +467,12 @@ CHECKS = [
      [t2("lista", "omp-blind", "psnr_db"), t2("lista", "omp-blind", "ssim"), t2("lista", "omp-blind", "seconds_per_image"),
       t2("lista", "omp-blind", "psnr_db", dataset=KOWA), t2("lista", "omp-blind", "ssim", dataset=KOWA),
       t2("lista", "omp-blind", "seconds_per_image", dataset=KOWA)], [0.005, 0.0005, 0.0005] * 2),
-    *[(rf"\| LISTA T = {t}, trained at Ψ = 8 \(K = 128\) \| {b}([\d.]+){b} \[([\d.]+), ([\d.]+)\] \| {b}([\d.]+){b} \| {b}([\d.]+){b} \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
+    *[(rf"\| LISTA T = {t}, trained at Ψ = 8 \(K = 128\){label} \| {b}([\d.]+){b} \[([\d.]+), ([\d.]+)\] \| {b}([\d.]+){b} \| {bt}([\d.]+){bt} \| ([\d.]+) \[([\d.]+), ([\d.]+)\] \| ([\d.]+) \| ([\d.]+) \|",
        t2_psnr_ci("lista", f"lista-t{t}-table2") + [t2("lista", f"lista-t{t}-table2", "ssim"), t2("lista", f"lista-t{t}-table2", "seconds_per_image")]
        + t2_psnr_ci("lista", f"lista-t{t}-psi8", KOWA)
        + [t2("lista", f"lista-t{t}-psi8", "ssim", dataset=KOWA), t2("lista", f"lista-t{t}-psi8", "seconds_per_image", dataset=KOWA)],
        [0.005, 0.005, 0.005, 0.0005, 0.0005] * 2)
-      for t, b in ((4, r"\*\*"), (8, ""))],  # the thesis-table2 T = 4 row is bold
+      for t, label, b, bt in ((4, "", "", r"\*\*"), (8, r", started from T = 4 \(thesis-table2\)", r"\*\*", ""))],  # bold: the best PSNR and time
     (r"\| LISTA T = 4 / T = 8, blind \(Ψ 0…8, K = 192\) \| \| \| \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \| ([\d.]+) / ([\d.]+) \|",
      [t2("lista", "lista-t4-blind", "psnr_db", dataset=KOWA), t2("lista", "lista-t8-blind", "psnr_db", dataset=KOWA),
       t2("lista", "lista-t4-blind", "ssim", dataset=KOWA), t2("lista", "lista-t8-blind", "ssim", dataset=KOWA),
@@ -483,10 +483,15 @@ CHECKS = [
       t2("lista", "lista-t4-psi8-ycbcr", "seconds_per_image", dataset=KOWA)], [0.005, 0.0005, 0.0005]),
     (r"\| 16-bit fixed point, every model \| within ([\d.]+) dB of float \| \| \(emulation\) \| within ([\d.]+) dB",
      [lambda: max_fixed_gap(None), lambda: max_fixed_gap(KOWA)], [0.0001, 0.0001]),
-    (r"LISTA T = 4 matches the thesis's PSNR \(([\d.]+) against 25\.86 dB, a gain of\s+\+([\d.]+) dB over the raw against its \+3\.23\) and runs at ([\d.]+) s",
-     [t2("lista", "lista-t4-table2", "psnr_db"),
-      lambda: t2("lista", "lista-t4-table2", "psnr_db")() - t2("lista", "raw-demosaiced", "psnr_db")(),
-      t2("lista", "lista-t4-table2", "seconds_per_image")], [0.005, 0.005, 0.005]),
+    (r"\*\*T = 8 above T = 4\*\*: ([\d.]+) against ([\d.]+) dB,\n\+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] paired over the 16 images \((\d+) of 16; `reports/lista/paired-table2\.json`; the thesis: \+0\.30\),\ngains of \+([\d.]+) and \+([\d.]+) dB over the raw against the thesis's \+3\.53 and \+3\.23; T = 4 is ([\d.]+) dB below the\nthesis's PSNR and T = 8 ([\d.]+) dB below its\. SSIM is 0\.10 below the thesis's\. T = 4 runs at ([\d.]+) s",
+     [t2("lista", "lista-t8-table2", "psnr_db"), t2("lista", "lista-t4-table2", "psnr_db")]
+     + paired3("reports/lista/paired-table2.json", "lista-t8-table2:lista-t4-table2")
+     + [lambda: load("reports/lista/paired-table2.json")["pairs"]["lista-t8-table2:lista-t4-table2"]["better"],
+        lambda: t2("lista", "lista-t8-table2", "psnr_db")() - t2("lista", "raw-demosaiced", "psnr_db")(),
+        lambda: t2("lista", "lista-t4-table2", "psnr_db")() - t2("lista", "raw-demosaiced", "psnr_db")(),
+        lambda: 25.86 - t2("lista", "lista-t4-table2", "psnr_db")(), lambda: 26.16 - t2("lista", "lista-t8-table2", "psnr_db")(),
+        t2("lista", "lista-t4-table2", "seconds_per_image")],
+     [0.005, 0.005] + [0.0005] * 3 + [0] + [0.005] * 4 + [0.0005]),
     (r"blind OMP 21\.04 dB against raw 19\.30 dB, better on every strip\n\(interiors, 16 px from the strip borders: ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) / ([\d.]+) dB",
      [strip("sparse", "omp-blind", p) for p in (0, 2, 4, 6, 8)], [0.005] * 5),
     (r"MAD ([\d.]+) Ψ overall \(([\d.]+) and ([\d.]+) on the Ψ = 2, 4 strips, ([\d.]+) on the smooth Ψ = 8 face\)",
@@ -916,20 +921,16 @@ CHECKS = [
                         "BM_RestoreKodakDc/dc_iterations:2/threads:2", "BM_RestoreKodak/stride:2/threads:1") for w in ("before", "after")]],
      [0.5] * 10),
     # LISTA's value-space T = 8 recipe under thesis-table2 (2026-12-25, later).
-    (r"T = 8 scores \*\*([\d.]+) dB\*\*, \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over its own T = 4\n\((\d+) of 16 images\) and \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over the shipped T = 8 \(a gain of \+([\d.]+) over the raw",
-     [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2-warm-transposed")]
-     + paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t4-table2-transposed")
-     + [lambda: load(PT_WT)["pairs"]["lista-t8-table2-warm-transposed:lista-t4-table2-transposed"]["better"]]
-     + paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t8-table2")
-     + [lambda: rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2-warm-transposed")()
-        - rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "raw-demosaiced")()],
-     [0.005] + [0.0005] * 3 + [0] + [0.0005] * 3 + [0.005]),
-    (r"pair has T = 8 −([\d.]+) \[−([\d.]+), −([\d.]+)\] below\. Its T = 4 scores ([\d.]+) dB, −([\d.]+) \[−([\d.]+), \+([\d.]+)\] against the shipped",
-     [lambda i=i: -paired(PT_WT, "lista-t8-table2:lista-t4-table2", i)() for i in (None, 0, 1)]
+    # (That report's lista-t4-table2 / lista-t8-table2 are the models shipped before 2026-12-25, last session.)
+    (r"the T = 8 of this recipe is \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over the previous\nshipped T = 8 \(trained from ISTA, ([\d.]+) dB, which sat −([\d.]+) \[−([\d.]+), −([\d.]+)\] below its T = 4\)\. Its T = 4 scores\n([\d.]+) dB, −([\d.]+) \[−([\d.]+), \+([\d.]+)\] against the previous T = 4 \(([\d.]+)\)",
+     paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t8-table2")
+     + [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2")]
+     + [lambda i=i: -paired(PT_WT, "lista-t8-table2:lista-t4-table2", i)() for i in (None, 0, 1)]
      + [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t4-table2-transposed")]
      + [lambda: -paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2")(), lambda: -paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2", 0)(),
-        paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2", 1)],
-     [0.0005] * 3 + [0.005] + [0.0005] * 3),
+        paired(PT_WT, "lista-t4-table2-transposed:lista-t4-table2", 1)]
+     + [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t4-table2")],
+     [0.0005] * 3 + [0.005] + [0.0005] * 3 + [0.005] + [0.0005] * 3 + [0.005]),
     (r"loses −([\d.]+)\s\[−([\d.]+), −([\d.]+)\] \((\d+) of 16\), the transposes then give back \+([\d.]+) \[−([\d.]+), \+([\d.]+)\]",
      [lambda i=i: -paired(PT_WT, "lista-t4-table2-retrain:lista-t4-table2", i)() for i in (None, 0, 1)]
      + [lambda: load(PT_WT)["pairs"]["lista-t4-table2-retrain:lista-t4-table2"]["better"]]
