@@ -418,10 +418,16 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
     std::snprintf(id, sizeof id, "%s-%04d", preset.c_str(), i);
     const fs::path dir = out / "items" / id;
     const json spec = preset_scene_spec(p, cam, i, seed, opt);
+    // The thread count says how a scene was rendered, not what: a set resumed with another --threads
+    // keeps its finished scenes.
+    const auto what = [](json s) {
+      s.erase("threads");
+      return s;
+    };
     const auto finished = [&] {
       if (!fs::exists(dir / "meta.json") || !fs::exists(dir / "spec.json")) return false;
       try {
-        return load_json_file((dir / "spec.json").string()) == spec;
+        return what(load_json_file((dir / "spec.json").string())) == what(spec);
       } catch (const ConfigError&) {  // a damaged spec.json: the scene is rendered again
         return false;
       }

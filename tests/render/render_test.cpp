@@ -471,5 +471,37 @@ TEST(RenderSet, ASceneAnotherProcessHoldsIsLeftToItAndWaitedForAtTheEnd) {
   fs::remove_all(dir);
 }
 
+TEST(RenderSet, ResumeKeepsFinishedScenesWhateverTheThreadCount) {
+  // No Blender needed: a stand-in that records the scenes it is asked for and fails.
+  const fs::path dir = tmp("set_resume_threads");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path fake = dir / "blender-record.sh", calls = dir / "calls.txt";
+  {
+    std::ofstream f(fake);
+    f << "#!/bin/sh\necho \"$@\" >> '" << calls.string() << "'\nexit 3\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  RenderOptions o;
+  o.blender = fake.string();
+  o.threads = 1;
+  const auto cam = simulate::load_camera("thesis-kowa");
+  const fs::path out = dir / "set", scene = out / "items" / "quick-0000";
+  fs::create_directories(scene);
+  // A scene finished by a one-thread run.
+  std::ofstream(scene / "spec.json") << preset_scene_spec(render_preset("quick"), cam, 0, 1, o).dump(1) << "\n";
+  std::ofstream(scene / "meta.json") << "{}\n";
+  o.threads = 2;
+  const RenderSetReport r = render_set("quick", 1, out, 0, 1, true, cam, o, 1);
+  EXPECT_EQ(r.skipped, 1);
+  EXPECT_EQ(r.rendered, 0);
+  EXPECT_FALSE(fs::exists(calls));
+  // Anything else in the spec still counts: another sample count renders the scene again.
+  o.samples = 7;
+  EXPECT_THROW(render_set("quick", 1, out, 0, 1, true, cam, o, 1), Error);
+  EXPECT_TRUE(fs::exists(calls));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace phasebench::render
