@@ -921,7 +921,7 @@ CHECKS = [
                         "BM_RestoreKodakDc/dc_iterations:2/threads:2", "BM_RestoreKodak/stride:2/threads:1") for w in ("before", "after")]],
      [0.5] * 10),
     # LISTA's value-space T = 8 recipe under thesis-table2 (2026-12-25, later).
-    # (That report's lista-t4-table2 / lista-t8-table2 are the models shipped before 2026-12-25, last session.)
+    # (That report's lista-t4-table2 / lista-t8-table2 are the models shipped until the third session of 2026-12-25.)
     (r"the T = 8 of this recipe is \+([\d.]+) \[\+([\d.]+), \+([\d.]+)\] over the previous\nshipped T = 8 \(trained from ISTA, ([\d.]+) dB, which sat −([\d.]+) \[−([\d.]+), −([\d.]+)\] below its T = 4\)\. Its T = 4 scores\n([\d.]+) dB, −([\d.]+) \[−([\d.]+), \+([\d.]+)\] against the previous T = 4 \(([\d.]+)\)",
      paired3(PT_WT, "lista-t8-table2-warm-transposed:lista-t8-table2")
      + [rep("lista/table2-warm-transposed", "kodak-uniform-psi8-table2", "lista-t8-table2")]

@@ -424,10 +424,11 @@ RenderSetReport render_set(const std::string& preset, int count, const fs::path&
       s.erase("threads");
       return s;
     };
+    const json wanted = what(spec);
     const auto finished = [&] {
       if (!fs::exists(dir / "meta.json") || !fs::exists(dir / "spec.json")) return false;
       try {
-        return what(load_json_file((dir / "spec.json").string())) == what(spec);
+        return what(load_json_file((dir / "spec.json").string())) == wanted;
       } catch (const ConfigError&) {  // a damaged spec.json: the scene is rendered again
         return false;
       }

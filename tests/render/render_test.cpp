@@ -38,6 +38,19 @@ fs::path tmp(const std::string& n) {
   return p;
 }
 
+// An executable shell script in dir standing in for Blender; returns its path.
+fs::path stand_in_blender(const fs::path& dir, const std::string& name, const std::string& body) {
+  const fs::path f = dir / name;
+  std::ofstream(f) << "#!/bin/sh\n" << body;
+  fs::permissions(f, fs::perms::owner_all);
+  return f;
+}
+
+// A stand-in that appends the arguments it was called with (the scene's paths) to `calls` and fails.
+fs::path recording_blender(const fs::path& dir, const fs::path& calls) {
+  return stand_in_blender(dir, "blender-record.sh", "echo \"$@\" >> '" + calls.string() + "'\nexit 3\n");
+}
+
 // The quick preset at 96x48 and 2 samples: a furnished scene in a few seconds.
 RenderPreset tiny_quick_preset() {
   RenderPreset p = render_preset("quick");
@@ -405,12 +418,10 @@ TEST(Render, ABlenderCrashIsRetriedAndTheSceneComesOutTheSame) {
   // A stand-in for Blender that dies by SIGSEGV on its first call, then runs the real one.
   const fs::path dir = tmp("crash_once");
   fs::create_directories(dir);
-  const fs::path fake = dir / "blender-crash-once.sh", marker = dir / "crashed";
-  {
-    std::ofstream f(fake);
-    f << "#!/bin/sh\nif [ ! -f '" << marker.string() << "' ]; then touch '" << marker.string() << "'; kill -SEGV $$; fi\nexec blender \"$@\"\n";
-  }
-  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path marker = dir / "crashed";
+  const fs::path fake = stand_in_blender(dir, "blender-crash-once.sh",
+                                         "if [ ! -f '" + marker.string() + "' ]; then touch '" + marker.string() +
+                                             "'; kill -SEGV $$; fi\nexec blender \"$@\"\n");
   RenderOptions o;
   o.blender = fake.string();
   json s = base("plane", 16, 8);
@@ -433,12 +444,7 @@ TEST(RenderSet, ASceneAnotherProcessHoldsIsLeftToItAndWaitedForAtTheEnd) {
   // the run at the first scene this process takes on.
   const fs::path dir = tmp("set_busy");
   fs::create_directories(dir);
-  const fs::path fake = dir / "blender-record.sh", calls = dir / "calls.txt";
-  {
-    std::ofstream f(fake);
-    f << "#!/bin/sh\necho \"$@\" >> '" << calls.string() << "'\nexit 3\n";
-  }
-  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path calls = dir / "calls.txt", fake = recording_blender(dir, calls);
   const auto called = [&] {
     std::ifstream f(calls);
     return std::string(std::istreambuf_iterator<char>(f), {});
@@ -474,14 +480,8 @@ TEST(RenderSet, ASceneAnotherProcessHoldsIsLeftToItAndWaitedForAtTheEnd) {
 TEST(RenderSet, ResumeKeepsFinishedScenesWhateverTheThreadCount) {
   // No Blender needed: a stand-in that records the scenes it is asked for and fails.
   const fs::path dir = tmp("set_resume_threads");
-  fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path fake = dir / "blender-record.sh", calls = dir / "calls.txt";
-  {
-    std::ofstream f(fake);
-    f << "#!/bin/sh\necho \"$@\" >> '" << calls.string() << "'\nexit 3\n";
-  }
-  fs::permissions(fake, fs::perms::owner_all);
+  const fs::path calls = dir / "calls.txt", fake = recording_blender(dir, calls);
   RenderOptions o;
   o.blender = fake.string();
   o.threads = 1;
