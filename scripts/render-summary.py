@@ -30,6 +30,7 @@ def main():
         sec = m["scene"]["seconds"]
         scenes.append({
             "scene": name, "family": m["spec"]["family"], "samples": m["spec"].get("samples"),
+            "threads": m["spec"].get("threads"),
             "seconds": {"build": sec["build"], "render_rgb": sec["render_rgb"], "render_depth": sec["render_depth"],
                         "total_with_io": m["render_seconds_total"]},
             "occupied_psi_bins": psi["occupied_bins"],
@@ -46,7 +47,15 @@ def main():
                "seconds_total_max": max(tot), "seconds_rgb_mean": sum(rgb) / len(rgb),
                "seconds_build_mean": sum(s["seconds"]["build"] for s in scenes) / len(scenes),
                "seconds_depth_mean": sum(s["seconds"]["render_depth"] for s in scenes) / len(scenes),
-               "reach_both_ends": sum(1 for s in scenes if s["psi_min"] <= -3.9 and s["psi_max"] >= 9.9)}
+               "seconds_total_median": sorted(tot)[len(tot) // 2],
+               "reach_both_ends": sum(1 for s in scenes if s["psi_min"] <= -3.9 and s["psi_max"] >= 9.9),
+               "families": {f: sum(1 for s in scenes if s["family"] == f) for f in sorted({s["family"] for s in scenes})}}
+    # A set resumed with another --threads holds frames timed at both: their times are not comparable.
+    by_threads = {}
+    for s in scenes:
+        by_threads.setdefault(str(s["threads"]), []).append(s["seconds"]["total_with_io"])
+    summary["seconds_total_by_threads"] = {k: {"scenes": len(v), "mean": sum(v) / len(v), "median": sorted(v)[len(v) // 2]}
+                                           for k, v in sorted(by_threads.items())}
     posts = [s["post"] for s in scenes if "textureless_fraction" in s["post"]]
     if posts:  # the issue-14 measures: texture a blur can be read from, exposure
         for k in ("textureless_fraction", "clipped_fraction", "black_fraction"):
@@ -58,12 +67,12 @@ def main():
     with open(os.path.join(out, "notes.json.tmp"), "w") as f:
         json.dump(notes, f, indent=1)
     os.replace(os.path.join(out, "notes.json.tmp"), os.path.join(out, "notes.json"))
-    lines = ["| scene | family | layout | samples | build s | RGB s | depth s | total s | Psi bins | Psi min..max | clamped % | "
+    lines = ["| scene | family | layout | samples | threads | build s | RGB s | depth s | total s | Psi bins | Psi min..max | clamped % | "
              "background % | textureless % | clipped % | black % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in scenes:
         t = s["seconds"]
-        lines.append(f"| {s['scene']} | {s['family']} | {s['layout']} | {s['samples']} | {t['build']:.1f} | {t['render_rgb']:.1f} | "
+        lines.append(f"| {s['scene']} | {s['family']} | {s['layout']} | {s['samples']} | {s['threads']} | {t['build']:.1f} | {t['render_rgb']:.1f} | "
                      f"{t['render_depth']:.1f} | {t['total_with_io']:.1f} | {s['occupied_psi_bins']} | "
                      f"{s['psi_min']:.1f}..{s['psi_max']:.1f} | {100 * s['clamped_fraction']:.1f} | "
                      f"{100 * s['background_fraction']:.1f} | {100 * s['post'].get('textureless_fraction', float('nan')):.1f} | "
