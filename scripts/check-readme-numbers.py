@@ -197,6 +197,26 @@ def render_set(key):
     return lambda: load("reports/render/tauagent24/notes.json")["summary"][key]
 
 
+def render300(first=0, last=299):
+    """The 300-scene set's scenes (reports/render/tauagent300), those numbered first..last."""
+    return [s for s in load("reports/render/tauagent300/notes.json")["scenes"] if first <= int(s["scene"][-4:]) <= last]
+
+
+def r300_stat(field, stat, first=0, last=299, scale=1.0):
+    """A statistic of one per-scene field ("seconds.total_with_io", "post.black_fraction", ...) over scenes first..last."""
+    def f():
+        v = []
+        for s in render300(first, last):
+            x = s
+            for k in field.split("."):
+                x = x[k]
+            v.append(scale * x)
+        v.sort()
+        return {"mean": sum(v) / len(v), "median": v[len(v) // 2], "min": v[0], "max": v[-1],
+                "le40": sum(1 for x in v if x <= 40), "gt10": sum(1 for x in v if x > 10), "n": len(v)}[stat]
+    return f
+
+
 def denoise_sweep(row, field, report="reports/render/denoise/results.json"):
     return lambda: load(report)["settings"][row][field]["all"]
 
@@ -541,6 +561,21 @@ CHECKS = [
      [render_set("seconds_total_mean"), render_set("seconds_total_min"), render_set("seconds_total_max")], [0.05] * 3),
     (r"is \*\*([\d.]+) % on average\*\* \(median [\d.]+ %, max ([\d.]+) %",
      [lambda: 100 * render_set("textureless_fraction_mean")(), lambda: 100 * render_set("textureless_fraction_max")()], [0.05] * 2),
+    # The 300-scene set (reports/render/tauagent300): times of the scenes rendered on an idle machine, texture, exposure, Psi.
+    (r"in\s+\*\*([\d.]+) s a frame\*\* on average \(median ([\d.]+) s, ([\d.]+)–([\d.]+) s; (\d+) of (\d+) within 40 s\): colour render ([\d.]+) s,\s+scene build ([\d.]+) s",
+     [r300_stat("seconds.total_with_io", k, 171) for k in ("mean", "median", "min", "max", "le40", "n")]
+     + [r300_stat("seconds.render_rgb", "mean", 171), r300_stat("seconds.build", "mean", 171)], [0.05] * 4 + [0.5] * 2 + [0.05] * 2),
+    (r"0000–0153 at one thread beside other work\s+\(([\d.]+) s on average\), 0154–0170 at two threads beside a CI run \(([\d.]+) s\)",
+     [r300_stat("seconds.total_with_io", "mean", 0, 153), r300_stat("seconds.total_with_io", "mean", 154, 170)], [0.05] * 2),
+    (r"textureless share\s+is ([\d.]+) % on average\*\*\s+\(median ([\d.]+) %; (\d+) of 300 scenes above 10 %, the most ([\d.]+) %",
+     [r300_stat("post.textureless_fraction", k, scale=100) for k in ("mean", "median", "gt10", "max")], [0.05, 0.05, 0.5, 0.05]),
+    (r"Exposure: clipped ([\d.]+) % on\s+average \(max ([\d.]+) %\), black ([\d.]+) % \(max ([\d.]+) %",
+     [r300_stat("post.clipped_fraction", k, scale=100) for k in ("mean", "max")]
+     + [r300_stat("post.black_fraction", k, scale=100) for k in ("mean", "max")], [0.005] * 3 + [0.05]),
+    (r"Ψ for thesis-kowa: (\d+)–(\d+) occupied 0.1-bins \(mean (\d+)\), (\d+) of 300 reach both ends to the bin,\s+([\d.]+) % of the pixels clamped on average \(median ([\d.]+) %; ([\d.]+) % on one street",
+     [r300_stat("occupied_psi_bins", k) for k in ("min", "max", "mean")]
+     + [lambda: load("reports/render/tauagent300/notes.json")["summary"]["reach_both_ends"]]
+     + [r300_stat("clamped_fraction", k, scale=100) for k in ("mean", "median", "max")], [0.5] * 4 + [0.05] * 3),
     (r"tauagent frames against a second seed \*\*([\d.]+) DN\*\* over all\npixels \(([\d.]+) on textured areas, ([\d.]+) on flat ones, ([\d.]+) on object edges",
      [render_noise("tauagent_vs_second_seed_mean", r) for r in ("all", "textured", "flat", "edges")], [0.005] * 4),
     (r"quick scenes ([\d.]+) DN per render \(edges ([\d.]+)\), systematic error ([\d.]+) DN, total error ([\d.]+) DN against\nthe reference, bias (-?[\d.]+) DN, texture power kept ([\d.]+) / ([\d.]+) / ([\d.]+)",
