@@ -561,6 +561,17 @@ CHECKS = [
      [render_set("seconds_total_mean"), render_set("seconds_total_min"), render_set("seconds_total_max")], [0.05] * 3),
     (r"is \*\*([\d.]+) % on average\*\* \(median [\d.]+ %, max ([\d.]+) %",
      [lambda: 100 * render_set("textureless_fraction_mean")(), lambda: 100 * render_set("textureless_fraction_max")()], [0.05] * 2),
+    # The shipped FCN models on the 300-scene set's held-out scenes (reports/fcn/shipped-on-300; issue 15).
+    (r"`learned60-ft-180` continuous MAD \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* Ψ \(0.939 on its own\s+45 held-out scenes\), top-1 ([\d.]+) %, ±1 ([\d.]+) %, MAPE ([\d.]+) %; `learned60-cls-180` ([\d.]+), top-1 ([\d.]+) %, ±1 ([\d.]+) %",
+     [lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mad_psi_continuous"]]
+     + [(lambda i: lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mad_psi_ci95"][i])(i) for i in (0, 1)]
+     + [lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["top1"],
+        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["within1"],
+        lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mape_percent_continuous"],
+        lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["mad_psi_continuous"],
+        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["top1"],
+        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["within1"]],
+     [0.005] * 3 + [0.05] * 3 + [0.005] + [0.05] * 2),
     # The 300-scene set (reports/render/tauagent300): times of the scenes rendered on an idle machine, texture, exposure, Psi.
     (r"in\s+\*\*([\d.]+) s a frame\*\* on average \(median ([\d.]+) s, ([\d.]+)–([\d.]+) s; (\d+) of (\d+) within 40 s\): colour render ([\d.]+) s,\s+scene build ([\d.]+) s",
      [r300_stat("seconds.total_with_io", k, 171) for k in ("mean", "median", "min", "max", "le40", "n")]
