@@ -117,6 +117,12 @@ fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prio
 cftx = comparison("reports/fcn/compare-ft/comparison.json")  # both masks with the longer continuous stage
 ccl = comparison("reports/fcn/class-loss/comparison.json")  # the class loss in the continuous stage against learned60-ft-180
 ccm = comparison("reports/fcn/class-loss-masks/comparison.json")  # the class-map models (class loss 0.25) of both masks
+sh300 = comparison("reports/fcn/shipped-on-300/comparison.json")  # the shipped models on the 300-scene set's held-out scenes
+
+
+def percent(g):
+    """A fraction figure printed in %."""
+    return lambda: 100 * g()
 
 
 def ccm_pair(a, b, *path):
@@ -563,14 +569,11 @@ CHECKS = [
      [lambda: 100 * render_set("textureless_fraction_mean")(), lambda: 100 * render_set("textureless_fraction_max")()], [0.05] * 2),
     # The shipped FCN models on the 300-scene set's held-out scenes (reports/fcn/shipped-on-300; issue 15).
     (r"`learned60-ft-180` continuous MAD \*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* Ψ \(0.939 on its own\s+45 held-out scenes\), top-1 ([\d.]+) %, ±1 ([\d.]+) %, MAPE ([\d.]+) %; `learned60-cls-180` ([\d.]+), top-1 ([\d.]+) %, ±1 ([\d.]+) %",
-     [lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mad_psi_continuous"]]
-     + [(lambda i: lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mad_psi_ci95"][i])(i) for i in (0, 1)]
-     + [lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["top1"],
-        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["within1"],
-        lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-ft-180"]["mape_percent_continuous"],
-        lambda: load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["mad_psi_continuous"],
-        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["top1"],
-        lambda: 100 * load("reports/fcn/shipped-on-300/comparison.json")["models"]["learned60-cls-180"]["within1"]],
+     [sh300("learned60-ft-180", "mad_psi_continuous"), sh300("learned60-ft-180", "mad_psi_ci95", 0),
+      sh300("learned60-ft-180", "mad_psi_ci95", 1), percent(sh300("learned60-ft-180", "top1")),
+      percent(sh300("learned60-ft-180", "within1")), sh300("learned60-ft-180", "mape_percent_continuous"),
+      sh300("learned60-cls-180", "mad_psi_continuous"), percent(sh300("learned60-cls-180", "top1")),
+      percent(sh300("learned60-cls-180", "within1"))],
      [0.005] * 3 + [0.05] * 3 + [0.005] + [0.05] * 2),
     # The 300-scene set (reports/render/tauagent300): times of the scenes rendered on an idle machine, texture, exposure, Psi.
     (r"in\s+\*\*([\d.]+) s a frame\*\* on average \(median ([\d.]+) s, ([\d.]+)–([\d.]+) s; (\d+) of (\d+) within 40 s\): colour render ([\d.]+) s,\s+scene build ([\d.]+) s",
