@@ -117,7 +117,8 @@ fp = comparison("reports/fcn/flat-prior/comparison.json")  # fcn evaluate --prio
 cftx = comparison("reports/fcn/compare-ft/comparison.json")  # both masks with the longer continuous stage
 ccl = comparison("reports/fcn/class-loss/comparison.json")  # the class loss in the continuous stage against learned60-ft-180
 ccm = comparison("reports/fcn/class-loss-masks/comparison.json")  # the class-map models (class loss 0.25) of both masks
-sh300 = comparison("reports/fcn/shipped-on-300/comparison.json")  # the shipped models on the 300-scene set's held-out scenes
+sh300 = comparison("reports/fcn/shipped-on-300/comparison.json")
+c300 = comparison("reports/fcn/compare-300/comparison.json")  # learned60-ft-300 against learned60-ft-180, same held-out scenes  # the shipped models on the 300-scene set's held-out scenes
 
 
 def percent(g):
@@ -575,6 +576,14 @@ CHECKS = [
       sh300("learned60-cls-180", "mad_psi_continuous"), percent(sh300("learned60-cls-180", "top1")),
       percent(sh300("learned60-cls-180", "within1"))],
      [0.005] * 3 + [0.05] * 3 + [0.005] + [0.05] * 2),
+    # The FCN retrained on the 300-scene set against the shipped one (reports/fcn/compare-300; issue 15).
+    (r"continuous MAD\s+\*\*([\d.]+) \[([\d.]+), ([\d.]+)\]\*\* Ψ against ([\d.]+), \*\*−([\d.]+) % \[−([\d.]+), −([\d.]+)\]\*\*, top-1 ([\d.]+) % / ±1 ([\d.]+) % against ([\d.]+) / ([\d.]+) %,\s+MAPE ([\d.]+) % against ([\d.]+) %",
+     [c300("learned60-300", "mad_psi_continuous"), c300("learned60-300", "mad_psi_ci95", 0), c300("learned60-300", "mad_psi_ci95", 1),
+      c300("learned60-180", "mad_psi_continuous")]
+     + [(lambda g: lambda: -g())(c300("learned60-300", "change_vs_learned60-180_percent", *k)) for k in (("mean",), ("ci95", 0), ("ci95", 1))]
+     + [percent(c300(m, k)) for m in ("learned60-300", "learned60-180") for k in ("top1", "within1")]
+     + [c300(m, "mape_percent_continuous") for m in ("learned60-300", "learned60-180")],
+     [0.005] * 4 + [0.05] * 3 + [0.05] * 6),
     # The 300-scene set (reports/render/tauagent300): times of the scenes rendered on an idle machine, texture, exposure, Psi.
     (r"in\s+\*\*([\d.]+) s a frame\*\* on average \(median ([\d.]+) s, ([\d.]+)–([\d.]+) s; (\d+) of (\d+) within 40 s\): colour render ([\d.]+) s,\s+scene build ([\d.]+) s",
      [r300_stat("seconds.total_with_io", k, 171) for k in ("mean", "median", "min", "max", "le40", "n")]
